@@ -1,0 +1,3 @@
+from graspsim.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,98 @@
+"""Off-screen rendering: object previews now, rollout videos beside the simulation.
+
+MuJoCo renders through EGL on the CPU here (set ``MUJOCO_GL=egl``; :mod:`graspsim` does so when
+no display is present). Pictures a person looks at are composed with matplotlib.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from graspsim.assets.objects import ObjectRecord
+from graspsim.config import DEFAULT, Config
+from graspsim.scene import COLLISION_GROUP, VISUAL_GROUP, compile_model, object_model
+
+
+def orbit_camera(center: np.ndarray, extent: float, azimuth: float = 135.0, elevation: float = -25.0):
+    """A free camera looking at ``center`` from far enough to frame ``extent`` metres."""
+    camera = mujoco.MjvCamera()
+    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+    camera.lookat[:] = center
+    camera.distance = 2.4 * extent
+    camera.azimuth = azimuth
+    camera.elevation = elevation
+    return camera
+
+
+def render_image(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    camera: mujoco.MjvCamera | str | int,
+    *,
+    width: int = 480,
+    height: int = 480,
+    groups: tuple[int, ...] = (0, 1, VISUAL_GROUP),
+    renderer: mujoco.Renderer | None = None,
+) -> np.ndarray:
+    """One RGB frame (height x width x 3, uint8) showing only the given geom groups."""
+    option = mujoco.MjvOption()
+    option.geomgroup[:] = 0
+    for group in groups:
+        option.geomgroup[group] = 1
+    own = renderer is None
+    renderer = renderer or mujoco.Renderer(model, height, width)
+    try:
+        renderer.update_scene(data, camera=camera, scene_option=option)
+        return renderer.render().copy()
+    finally:
+        if own:
+            renderer.close()
+
+
+def object_preview(record: ObjectRecord, out_path: str | Path, config: Config = DEFAULT) -> Path:
+    """Save a PNG of the object's visual mesh beside its CoACD hulls (one colour per hull)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    root = object_model(record, config)
+    root.worldbody.add("light", pos=[0.5, -0.5, 1.5], dir=[-0.3, 0.3, -1], diffuse=[0.6] * 3)
+    root.worldbody.add("geom", type="plane", size=[1, 1, 0.01], rgba=[0.85, 0.85, 0.85, 1], group=0)
+    root.visual.headlight.set_attributes(ambient=[0.4] * 3, diffuse=[0.5] * 3)
+    model = compile_model(root)
+    rng = np.random.default_rng(0)
+    for geom in range(model.ngeom):
+        if model.geom_group[geom] == COLLISION_GROUP:
+            model.geom_rgba[geom] = [*rng.uniform(0.25, 0.95, 3), 1.0]
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    extents = np.asarray(record.extents_m)
+    camera = orbit_camera(np.array([0.0, 0.0, extents[2] / 2]), float(extents.max()))
+    with mujoco.Renderer(model, 480, 480) as renderer:
+        looks = render_image(model, data, camera, groups=(0, VISUAL_GROUP), renderer=renderer)
+        hulls = render_image(model, data, camera, groups=(0, COLLISION_GROUP), renderer=renderer)
+
+    figure, axes = plt.subplots(1, 2, figsize=(8, 4.4), dpi=100)
+    for axis, image, title in [
+        (axes[0], looks, "visual mesh"),
+        (axes[1], hulls, f"{record.n_hulls} CoACD hulls (collision)"),
+    ]:
+        axis.imshow(image)
+        axis.set_title(title, fontsize=10)
+        axis.axis("off")
+    ex, ey, ez = (1000 * v for v in record.extents_m)
+    figure.suptitle(
+        f"{record.name} ({record.family}, {record.source}): {ex:.0f} x {ey:.0f} x {ez:.0f} mm, "
+        f"{1000 * record.mass_kg:.0f} g",
+        fontsize=11,
+    )
+    figure.tight_layout()
+    out_path = Path(out_path)
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(out_path)
+    plt.close(figure)
+    return out_path
