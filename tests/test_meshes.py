@@ -85,7 +85,9 @@ def test_repair_keeps_a_clean_mesh_unchanged():
 
 def test_repair_refuses_a_polygon_soup():
     rng = np.random.default_rng(0)
-    soup = trimesh.Trimesh(rng.uniform(0, 0.1, (60, 3)), np.arange(60).reshape(20, 3), process=False)
+    soup = trimesh.Trimesh(
+        rng.uniform(0, 0.1, (60, 3)), np.arange(60).reshape(20, 3), process=False
+    )
     with pytest.raises(MeshError, match="watertight"):
         meshes.make_watertight(soup)
 

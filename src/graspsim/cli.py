@@ -56,7 +56,7 @@ def cmd_objects_list(args: argparse.Namespace) -> int:
         opening = row["opening"]
         table.add_row(
             row["name"], row["family"], row["source"], f"{1000 * row['mass_kg']:.0f}",
-            " x ".join(f"{1000 * v:.0f}" for v in row["extents_m"]), str(row["n_hulls"]),
+            "x".join(f"{1000 * v:.0f}" for v in row["extents_m"]), str(row["n_hulls"]),
             "-" if opening is None else f"r {1000 * opening['inner_radius_m']:.0f} mm",
         )  # fmt: skip
     Console().print(table)
@@ -151,6 +151,53 @@ def cmd_gripper(args: argparse.Namespace) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- grasps and trials
+
+
+def cmd_grasps_sample(args: argparse.Namespace) -> int:
+    from graspsim.assets.objects import get_object
+    from graspsim.sampling import sample_grasps
+
+    record = get_object(args.object)
+    with _stderr_console().status(f"sampling {args.n} {args.sampler} grasps of {record.name}"):
+        grasps = sample_grasps(record, args.n, seed=args.seed, sampler=args.sampler)
+    if args.output:
+        grasps.save_npz(args.output)
+    if args.json or not args.output:
+        _print_json(grasps.to_json())
+    else:
+        print(f"wrote {len(grasps)} grasps to {args.output}")
+    return 0
+
+
+def cmd_trial(args: argparse.Namespace) -> int:
+    from graspsim.sim.label import label_grasp
+
+    result = label_grasp(args.object, args.pose, args.action, video=args.video)
+    if args.json:
+        _print_json(result)
+        return 0
+    for action, outcome in result["results"].items():
+        state = "valid" if outcome["valid"] else "invalid"
+        print(f"{action}: {state} ({outcome['reason']})")
+    if args.video:
+        print(f"wrote {args.video}")
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from graspsim.bench import run_bench
+
+    with _stderr_console().status("benchmarking (one scene, all figures in one run)"):
+        figures = run_bench(args.object, trials=args.trials, seed=args.seed)
+    if args.json:
+        _print_json(figures)
+    else:
+        for key, value in figures.items():
+            print(f"{key}: {value}")
+    return 0
+
+
 # --------------------------------------------------------------------------- parser
 
 
@@ -161,6 +208,26 @@ def _positive_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
     if not value > 0 or value == float("inf"):
         raise argparse.ArgumentTypeError(f"must be a positive number, got {text}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if value != value or value in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text}")
     return value
 
 
@@ -204,6 +271,35 @@ def build_parser() -> argparse.ArgumentParser:
     build.add_argument("--out", default=None, help="folder (default: the package's kitchen/)")
     build.add_argument("--force", action="store_true", help="rebuild even if unchanged")
     build.set_defaults(run=cmd_objects_build)
+
+    grasps = commands.add_parser("grasps", help="grasp candidates")
+    grasp_verbs = grasps.add_subparsers(dest="verb", required=True, parser_class=_Parser)
+    sample = grasp_verbs.add_parser("sample", help="sample collision-free grasps of an object")
+    sample.add_argument("object")
+    sample.add_argument("-n", type=_positive_int, default=20)
+    sample.add_argument("--seed", type=int, default=0)
+    sample.add_argument("--sampler", choices=["antipodal", "uniform"], default="antipodal")
+    sample.add_argument("-o", "--output", default=None, help="write grasps.npz")
+    sample.add_argument("--json", action="store_true")
+    sample.set_defaults(run=cmd_grasps_sample)
+
+    trial = commands.add_parser("trial", help="simulate one grasp and judge it")
+    trial.add_argument("object")
+    trial.add_argument(
+        "--pose", nargs=7, type=_finite_float, required=True,
+        metavar=("X", "Y", "Z", "QX", "QY", "QZ", "QW"), help="grasp in the object frame",
+    )  # fmt: skip
+    trial.add_argument("--action", default="lift", help="lift (more actions come with issue 3)")
+    trial.add_argument("--video", default=None, help="write the rollout to this mp4")
+    trial.add_argument("--json", action="store_true")
+    trial.set_defaults(run=cmd_trial)
+
+    bench = commands.add_parser("bench", help="trial throughput against raw mj_step")
+    bench.add_argument("--object", default="coke_can")
+    bench.add_argument("--trials", type=_positive_int, default=40)
+    bench.add_argument("--seed", type=int, default=0)
+    bench.add_argument("--json", action="store_true")
+    bench.set_defaults(run=cmd_bench)
 
     gripper = commands.add_parser("gripper", help="the gripper's figures, measured in simulation")
     gripper.add_argument("--json", action="store_true")

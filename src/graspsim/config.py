@@ -51,10 +51,59 @@ class ImportConfig:
 
 
 @dataclass(frozen=True)
+class SamplerConfig:
+    """Grasp candidate sampling (both samplers)."""
+
+    friction_mu: float = 0.5
+    max_width_m: float = 0.085  # below the 90 mm opening, leaving the pads room to close onto
+    min_width_m: float = 0.002
+    approaches_per_pair: int = 8
+    approach_distance_m: float = 0.10  # the last approach segment checked for collisions
+    approach_checks: int = 5
+    uniform_margin_m: float = 0.03
+    collision_depth_m: float = 0.0  # any overlap of the open gripper rejects a candidate
+
+
+@dataclass(frozen=True)
+class TrialConfig:
+    """The scripted lift trial: open-loop targets at ``control_period_steps`` x timestep."""
+
+    control_period_steps: int = 5  # 100 Hz targets at dt 0.002, as a real arm controller
+    contact_check_ticks: int = 2  # read penetration and table contacts every 2nd tick
+    pregrasp_distance_m: float = 0.10
+    approach_duration_s: float = 0.45
+    settle_duration_s: float = 0.05
+    close_duration_s: float = 0.5
+    lift_height_m: float = 0.10
+    lift_duration_s: float = 0.5
+    hold_duration_s: float = 0.1
+    tug_accel_m_s2: float = 9.81  # about 1 g, as the physics checks of ACRONYM and GraspGen
+    tug_duration_s: float = 0.2
+    tug_axes: tuple[str, ...] = ("+x", "-x", "+y", "-y", "+z")
+    object_settle_s: float = 0.4
+
+
+@dataclass(frozen=True)
+class LiftCriteria:
+    """When a lift is valid; every threshold in one place."""
+
+    max_slip_m: float = 0.01
+    max_rotation_deg: float = 15.0
+    max_approach_shift_m: float = 0.005
+    max_approach_rotation_deg: float = 5.0
+    collision_depth_m: float = 0.001  # penetration of the open gripper at the grasp pose
+    min_width_m: float = 0.001  # fingers closed to less than this held nothing
+    lost_distance_m: float = 0.03  # object this far from where it was held: stop early
+
+
+@dataclass(frozen=True)
 class Config:
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     decomposition: DecompositionConfig = field(default_factory=DecompositionConfig)
     mesh_import: ImportConfig = field(default_factory=ImportConfig)
+    sampler: SamplerConfig = field(default_factory=SamplerConfig)
+    trial: TrialConfig = field(default_factory=TrialConfig)
+    lift: LiftCriteria = field(default_factory=LiftCriteria)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

@@ -19,7 +19,7 @@ from graspsim.errors import InputError
 
 
 def normalize_pose7(pose: np.ndarray) -> np.ndarray:
-    """Check a pose7 for finite values and a non-zero quaternion; return it with a unit quaternion."""
+    """Check a pose7 (finite, non-zero quaternion); return it with the quaternion normalised."""
     pose = np.asarray(pose, dtype=float).reshape(-1)
     if pose.shape != (7,):
         raise InputError(f"a pose needs 7 values (x y z qx qy qz qw), got {pose.size}")

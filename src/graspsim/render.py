@@ -16,7 +16,9 @@ from graspsim.config import DEFAULT, Config
 from graspsim.scene import COLLISION_GROUP, VISUAL_GROUP, compile_model, object_model
 
 
-def orbit_camera(center: np.ndarray, extent: float, azimuth: float = 135.0, elevation: float = -25.0):
+def orbit_camera(
+    center: np.ndarray, extent: float, azimuth: float = 135.0, elevation: float = -25.0
+):
     """A free camera looking at ``center`` from far enough to frame ``extent`` metres."""
     camera = mujoco.MjvCamera()
     camera.type = mujoco.mjtCamera.mjCAMERA_FREE
@@ -60,6 +62,10 @@ def object_preview(record: ObjectRecord, out_path: str | Path, config: Config = 
     import matplotlib.pyplot as plt
 
     root = object_model(record, config)
+    root.asset.add(
+        "texture", name="sky", type="skybox", builtin="gradient", rgb1=[0.93, 0.94, 0.97],
+        rgb2=[0.62, 0.68, 0.78], width=64, height=64,
+    )  # fmt: skip
     root.worldbody.add("light", pos=[0.5, -0.5, 1.5], dir=[-0.3, 0.3, -1], diffuse=[0.6] * 3)
     root.worldbody.add("geom", type="plane", size=[1, 1, 0.01], rgba=[0.85, 0.85, 0.85, 1], group=0)
     root.visual.headlight.set_attributes(ambient=[0.4] * 3, diffuse=[0.5] * 3)
@@ -96,3 +102,60 @@ def object_preview(record: ObjectRecord, out_path: str | Path, config: Config = 
     figure.savefig(out_path)
     plt.close(figure)
     return out_path
+
+
+class VideoRecorder:
+    """Collects frames of a running simulation at ``fps`` and writes an H.264 mp4.
+
+    Pass :meth:`on_tick` as a trial's tick callback: it renders every ``period`` ticks so that
+    the video plays in real time.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        tick_s: float,
+        camera: mujoco.MjvCamera | str,
+        *,
+        fps: float = 30.0,
+        width: int = 640,
+        height: int = 480,
+        groups: tuple[int, ...] = (0, 1, VISUAL_GROUP),
+    ) -> None:
+        self.model = model
+        self.renderer = mujoco.Renderer(model, height, width)
+        self.camera = camera
+        self.groups = groups
+        self.period = max(1, round(1.0 / (fps * tick_s)))
+        self.fps = 1.0 / (self.period * tick_s)
+        self.frames: list[np.ndarray] = []
+        self._ticks = 0
+
+    def capture(self, data: mujoco.MjData) -> None:
+        self.frames.append(
+            render_image(self.model, data, self.camera, groups=self.groups, renderer=self.renderer)
+        )
+
+    def on_tick(self, data: mujoco.MjData) -> None:
+        if self._ticks % self.period == 0:
+            self.capture(data)
+        self._ticks += 1
+
+    def write(self, path: str | Path) -> Path:
+        """Write the frames to ``path`` (H.264, yuv420p so that every player opens it)."""
+        import imageio.v2 as imageio
+
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+        with imageio.get_writer(
+            tmp, fps=self.fps, codec="libx264", quality=7, pixelformat="yuv420p",
+            macro_block_size=8,
+        ) as writer:  # fmt: skip
+            for frame in self.frames:
+                writer.append_data(frame)
+        tmp.replace(path)
+        return path
+
+    def close(self) -> None:
+        self.renderer.close()

@@ -62,7 +62,9 @@ def save_hulls(path: Path, hulls: Hulls) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp.npz")
     os.close(fd)
     try:
-        np.savez_compressed(tmp, **{f"hull_{i:03d}": h.astype(np.float32) for i, h in enumerate(hulls)})
+        np.savez_compressed(
+            tmp, **{f"hull_{i:03d}": h.astype(np.float32) for i, h in enumerate(hulls)}
+        )
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

@@ -80,8 +80,8 @@ def apply_physics(root: mjcf.RootElement, physics: PhysicsConfig) -> None:
     root.option.impratio = physics.impratio
 
 
-def _apply_contact(root: mjcf.RootElement, physics: PhysicsConfig) -> None:
-    """Write the contact parameters of ``physics`` into the gripper's collision class."""
+def apply_contact(root: mjcf.RootElement, physics: PhysicsConfig) -> None:
+    """Write the contact parameters of ``physics`` into ``root``'s ``collision`` default class."""
     geom = root.default.find("default", "collision").geom
     geom.condim = physics.condim
     geom.friction = list(physics.friction)
@@ -98,7 +98,7 @@ def gripper_mjcf(physics: PhysicsConfig | None = None) -> mjcf.RootElement:
     physics = physics or PhysicsConfig()
     root = mjcf.from_path(gripper_xml_path())
     apply_physics(root, physics)
-    _apply_contact(root, physics)
+    apply_contact(root, physics)
     return root
 
 
@@ -183,6 +183,9 @@ def set_floating_gripper_pose(model: mujoco.MjModel, pose7_world: np.ndarray) ->
     Writes ``body_pos[mount]`` (the position) and ``body_quat[hand]`` (the orientation, wxyz);
     one compiled model thus serves many grasps. The pose is where the grasp site is with the
     six mount joints at 0; call it before ``mj_resetData`` / ``mj_forward`` of a trial.
+    No ``mj_setConst`` is needed: the compile-time constants that change with this pose belong
+    to the six mount dofs only (the pad bodies' inverse weights do not change), and no
+    constraint acts on those dofs (they have no limits).
     """
     pose = normalize_pose7(pose7_world)
     model.body_pos[_id(model, mujoco.mjtObj.mjOBJ_BODY, MOUNT_BODY)] = pose[:3]
@@ -255,7 +258,7 @@ def measure_gripper(physics: PhysicsConfig | None = None) -> dict[str, Any]:
     if not np.allclose(sizes[0], sizes[1]):
         raise ModelError(f"pads differ in size: {sizes.tolist()}")
     return {
-        "max_opening_m": max_opening,
+        "max_opening_m": float(max_opening),
         "finger_force_n": force,
         "pad_size_m": sizes[0].tolist(),
     }

@@ -3,9 +3,11 @@
 Scanned and CAD cans and bottles are usually solid. :func:`hollow` keeps the outer surface exactly
 and subtracts a cavity:
 
-1. voxelise the solid at ``pitch`` (at most half the wall) and compute, for each inside voxel,
-   its distance to the surface (Euclidean distance transform);
-2. the cavity is every voxel deeper than ``wall_m``, meshed by marching cubes;
+1. voxelise the solid at ``pitch`` (half the wall, coarser only for objects over 200 cells)
+   and compute, for each inside voxel, its distance to the surface (Euclidean distance
+   transform);
+2. the cavity is every voxel deeper than ``wall_m``, meshed by marching cubes, smoothed
+   (Taubin) and decimated to ``cavity_faces`` (CoACD time grows with faces);
 3. a vertical cylinder of the opening's radius (capped at ``outer - wall``) cuts from the cavity
    up through the rim, so the cavity opens where the opening was declared;
 4. ``mesh - (cavity U cylinder)`` by a manifold boolean.
@@ -22,14 +24,18 @@ from graspsim.errors import MeshError
 
 
 def hollow(
-    mesh: trimesh.Trimesh, opening: Opening, wall_m: float, max_cells: int = 160
+    mesh: trimesh.Trimesh,
+    opening: Opening,
+    wall_m: float,
+    max_cells: int = 200,
+    cavity_faces: int = 1200,
 ) -> tuple[trimesh.Trimesh, Opening]:
     """Return the hollowed mesh and the opening as cut (its inner radius may shrink)."""
     if wall_m <= 0:
         raise MeshError(f"--wall must be positive, got {wall_m}")
     if 2.5 * wall_m >= float(mesh.extents[:2].min()):
         raise MeshError(f"a wall of {wall_m} m does not fit in an object this narrow")
-    pitch = min(wall_m / 2.0, float(mesh.extents.max()) / max_cells)
+    pitch = max(wall_m / 2.0, float(mesh.extents.max()) / max_cells)
     grid = mesh.voxelized(pitch).fill()
     occupancy = np.pad(grid.matrix, 1)
     depth = ndimage.distance_transform_edt(occupancy) * pitch
@@ -40,6 +46,11 @@ def hollow(
     # Padding shifted indices by one cell; then map indices to metres.
     cavity.apply_translation([-1.0, -1.0, -1.0])
     cavity.apply_transform(grid.transform)
+    # The voxel staircase has ~10^5 faces; CoACD time grows with faces, the cavity needs few.
+    trimesh.smoothing.filter_taubin(cavity, iterations=10)
+    if len(cavity.faces) > cavity_faces:
+        cavity = cavity.simplify_quadric_decimation(face_count=cavity_faces)
+    trimesh.repair.fix_normals(cavity)
 
     center = np.asarray(opening.center_m, dtype=float)
     radius = min(opening.inner_radius_m, opening.outer_radius_m - wall_m)

@@ -246,7 +246,7 @@ class MassProperties:
 
 
 def mass_properties(mesh: trimesh.Trimesh, density_kg_m3: float) -> MassProperties:
-    """Mass = density x volume of the true mesh (never of its convex hulls, which overfill walls)."""
+    """Mass = density x volume of the true mesh (never of its hulls: they overfill thin walls)."""
     if density_kg_m3 <= 0:
         raise MeshError(f"density must be positive, got {density_kg_m3}")
     solid = mesh.copy()

@@ -35,7 +35,9 @@ from graspsim.assets.opening import Opening, detect_cavity_opening, top_face_ope
 from graspsim.config import DEFAULT, Config
 from graspsim.errors import InputError, MeshError, UnknownObjectError
 
-CONTAINER_FAMILIES = frozenset({"cup", "mug", "glass", "bottle", "jug", "can", "bowl", "pot", "pan"})
+CONTAINER_FAMILIES = frozenset(
+    {"cup", "mug", "glass", "bottle", "jug", "can", "bowl", "pot", "pan"}
+)
 USER_FAMILIES = frozenset(families.FAMILIES) | {"other"}
 _NAME_PATTERN = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
 
@@ -310,7 +312,9 @@ def _explicit_opening(text: str, mesh: trimesh.Trimesh) -> Opening:
             f"the opening cannot be placed at ({x}, {y}, {z}) with radius {radius}: the rim centre "
             "must lie on the object's upper surface (within 1 cm) and the rim inside its footprint"
         )
-    outer = float(min(center[0] - lower[0], upper[0] - center[0], center[1] - lower[1], upper[1] - center[1]))
+    outer = float(
+        min(center[0] - lower[0], upper[0] - center[0], center[1] - lower[1], upper[1] - center[1])
+    )
     return Opening(
         center_m=(x, y, z), normal=(0.0, 0.0, 1.0), inner_radius_m=radius,
         outer_radius_m=max(outer, radius),

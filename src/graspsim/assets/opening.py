@@ -265,7 +265,8 @@ def _deepest_basin(depth: np.ndarray, outside: np.ndarray, min_depth_m: float) -
     index = np.arange(1, count + 1)
     deepest = ndimage.maximum(depth, labels, index)
     areas = ndimage.sum(np.ones_like(depth), labels, index)
-    touches = ndimage.maximum(ndimage.binary_dilation(outside, structure=_SQUARE), labels, index)
+    # Water moves to edge neighbours only (see _flood_level); so does touching the outside.
+    touches = ndimage.maximum(ndimage.binary_dilation(outside, structure=_CROSS), labels, index)
     valid = (np.asarray(deepest) >= min_depth_m) & (np.asarray(touches) == 0)
     if not valid.any():
         return None

@@ -56,7 +56,14 @@ def object_model(record: objects.ObjectRecord, config: Config = DEFAULT) -> mjcf
         "inertial",
         pos=list(record.com_m),
         mass=record.mass_kg,
-        fullinertia=[inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]],
+        fullinertia=[
+            inertia[0, 0],
+            inertia[1, 1],
+            inertia[2, 2],
+            inertia[0, 1],
+            inertia[0, 2],
+            inertia[1, 2],
+        ],
     )
     root.asset.add("mesh", name="visual", file=str(record.mesh_path))
     body.add(
@@ -74,7 +81,8 @@ def object_model(record: objects.ObjectRecord, config: Config = DEFAULT) -> mjcf
 
 _FAMILY_COLORS = {
     "can": [0.75, 0.05, 0.08, 1], "mug": [0.92, 0.9, 0.85, 1], "cup": [0.95, 0.95, 0.92, 1],
-    "glass": [0.7, 0.85, 0.95, 0.6], "bottle": [0.2, 0.55, 0.3, 0.8], "jug": [0.85, 0.85, 0.95, 0.8],
+    "glass": [0.7, 0.85, 0.95, 0.6], "bottle": [0.2, 0.55, 0.3, 0.8],
+    "jug": [0.85, 0.85, 0.95, 0.8],
     "plate": [0.97, 0.97, 0.97, 1], "bowl": [0.9, 0.75, 0.55, 1], "pan": [0.2, 0.2, 0.22, 1],
     "pot": [0.6, 0.6, 0.65, 1],
 }  # fmt: skip
@@ -85,7 +93,7 @@ def _family_color(family: str) -> list[float]:
 
 
 def kitchen_arena(config: Config = DEFAULT, *, with_props: bool = True) -> mjcf.RootElement:
-    """Floor, table, bin, target glass, lights and cameras, with the physics options of ``config``."""
+    """Floor, table, bin, target glass, lights and cameras, with the physics of ``config``."""
     physics = config.physics
     root = mjcf.RootElement(model="kitchen")
     root.option.set_attributes(
@@ -98,6 +106,10 @@ def kitchen_arena(config: Config = DEFAULT, *, with_props: bool = True) -> mjcf.
     root.asset.add(
         "texture", name="grid", type="2d", builtin="checker", rgb1=[0.82, 0.82, 0.8],
         rgb2=[0.72, 0.72, 0.7], width=256, height=256,
+    )  # fmt: skip
+    root.asset.add(
+        "texture", name="sky", type="skybox", builtin="gradient", rgb1=[0.93, 0.94, 0.97],
+        rgb2=[0.62, 0.68, 0.78], width=64, height=64,
     )  # fmt: skip
     root.asset.add("material", name="grid", texture="grid", texrepeat=[8, 8])
     world = root.worldbody
@@ -120,7 +132,9 @@ def kitchen_arena(config: Config = DEFAULT, *, with_props: bool = True) -> mjcf.
     world.add(
         "camera", name="overview", pos=[1.25, -1.1, 1.45], xyaxes=[0.66, 0.75, 0, -0.33, 0.3, 0.9]
     )
-    world.add("camera", name="closeup", mode="targetbody", target="object_spot", pos=[0.55, -0.5, 1.05])
+    world.add(
+        "camera", name="closeup", mode="targetbody", target="object_spot", pos=[0.55, -0.5, 1.05]
+    )
     world.add("body", name="object_spot", pos=list(OBJECT_SPOT + [0, 0, 0.06]))
     return root
 
@@ -131,7 +145,9 @@ def _add_bin(world: mjcf.Element) -> None:
     wall = 0.005
     bin_body = world.add("body", name="bin", pos=list(BIN_CENTER))
     color = [0.2, 0.35, 0.6, 1]
-    bin_body.add("geom", name="bin_floor", type="box", size=[hx, hy, wall], pos=[0, 0, wall], rgba=color)
+    bin_body.add(
+        "geom", name="bin_floor", type="box", size=[hx, hy, wall], pos=[0, 0, wall], rgba=color
+    )
     for name, size, pos in [
         ("bin_wall_px", [wall, hy + wall, hz], [hx + wall, 0, hz]),
         ("bin_wall_nx", [wall, hy + wall, hz], [-hx - wall, 0, hz]),
@@ -152,7 +168,9 @@ def _add_target_glass(root: mjcf.RootElement, config: Config) -> None:
     glass.model = "target_glass"
     frame = root.worldbody.attach(glass)
     frame.pos = list(TARGET_GLASS_CENTER)
-    root.worldbody.add("site", name="target_glass_center", pos=list(TARGET_GLASS_CENTER), size=[0.005])
+    root.worldbody.add(
+        "site", name="target_glass_center", pos=list(TARGET_GLASS_CENTER), size=[0.005]
+    )
 
 
 @dataclass
@@ -164,8 +182,10 @@ class Scene:
     object_body: str | None
 
 
-def add_object(arena: mjcf.RootElement, record: objects.ObjectRecord, config: Config = DEFAULT) -> str:
-    """Attach ``record`` on a free joint, resting at the table's object spot. Returns its body name."""
+def add_object(
+    arena: mjcf.RootElement, record: objects.ObjectRecord, config: Config = DEFAULT
+) -> str:
+    """Attach ``record`` on a free joint at the table's object spot; return its body name."""
     prop = object_model(record, config)
     frame = arena.worldbody.attach(prop)
     frame.pos = list(OBJECT_SPOT)

@@ -1,0 +1,80 @@
+"""``graspsim bench``: throughput of the lift trial against raw ``mj_step`` of the same scene.
+
+Every figure is measured in one run on one compiled model, so the ratio is meaningful on a
+shared, noisy machine where absolute rates are not:
+
+- ``trials_per_s``: lift trials per second of wall time (full trial code: checks, early stops);
+- ``trial_steps_per_s``: physics steps those trials simulated, per second;
+- ``raw_steps_per_s``: the same model stepped by bare ``mj_step(nstep=k)`` calls over the very
+  control sequences the trials used (from the same start states), with no checks at all;
+- ``overhead_ratio = trial_steps_per_s / raw_steps_per_s`` (1.0 = the trial is physics-bound).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from graspsim.assets.gripper import OPEN_CTRL
+from graspsim.assets.objects import get_object
+from graspsim.config import DEFAULT, Config
+from graspsim.sampling import sample_grasps
+from graspsim.scene.hand_world import TrialWorld
+from graspsim.sim.trial import run_lift
+
+
+def _raw_replay(world: TrialWorld, grasp_world: np.ndarray, schedule, steps: int) -> int:
+    """Step the trial's own control sequence with bare mj_step; return steps simulated."""
+    m, d = world.model, world.data
+    mount, fingers = schedule.arrays()
+    tick_steps = world.config.trial.control_period_steps
+    world.set_state(world.start_state)
+    world.place_gripper(grasp_world)
+    d.qpos[world.mount_qpos] = mount[0]
+    d.qpos[world.finger_qpos] = OPEN_CTRL
+    mujoco.mj_forward(m, d)
+    ticks = steps // tick_steps
+    for tick in range(ticks):
+        d.ctrl[world.mount_actuators] = mount[tick]
+        d.ctrl[world.finger_actuators] = fingers[tick]
+        mujoco.mj_step(m, d, nstep=tick_steps)
+    return ticks * tick_steps
+
+
+def run_bench(
+    object_name: str = "coke_can", *, trials: int = 40, seed: int = 0, config: Config = DEFAULT
+) -> dict[str, Any]:
+    record = get_object(object_name)
+    world = TrialWorld.build(record, config)
+    grasps = sample_grasps(record, trials, seed=seed, world=world, config=config)
+
+    start = time.perf_counter()
+    results = [run_lift(world, pose) for pose in grasps.poses]
+    trial_time = time.perf_counter() - start
+    trial_steps = sum(r.metrics["simulated_steps"] for r in results)
+
+    start = time.perf_counter()
+    raw_steps = sum(
+        _raw_replay(world, r.grasp_world, r.schedule, r.metrics["simulated_steps"])
+        for r in results
+        if r.schedule is not None
+    )
+    raw_time = time.perf_counter() - start
+
+    trial_rate = trial_steps / trial_time
+    raw_rate = raw_steps / raw_time if raw_time > 0 else float("nan")
+    return {
+        "object": record.name,
+        "n_hulls": record.n_hulls,
+        "trials": len(results),
+        "lift_valid": sum(r.verdict.valid for r in results),
+        "trials_per_s": round(len(results) / trial_time, 2),
+        "trial_steps_per_s": round(trial_rate),
+        "raw_steps_per_s": round(raw_rate),
+        "overhead_ratio": round(trial_rate / raw_rate, 3),
+        "mean_steps_per_trial": round(trial_steps / max(len(results), 1)),
+        "timestep_s": world.model.opt.timestep,
+    }

@@ -1,0 +1,106 @@
+"""Grasp candidates for the parallel gripper, filtered by a collision check of the open gripper.
+
+A grasp is ``g = (x, y, z, qx, qy, qz, qw)``: the grasp frame in the object frame (origin
+midway between the pads, +z approach, +x closing). Both samplers reject a candidate whose open
+gripper collides with the object, the table or a prop at the grasp pose or anywhere along the
+last ``approach_distance_m`` of its approach (checked by MuJoCo on the colliders the trial
+uses), so grasps from below the table never appear.
+
+Seeded: the random stream of a call is ``default_rng([seed, crc32(object name)])``, so the same
+seed and object give the same grasps.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass
+
+import numpy as np
+
+from graspsim.assets.objects import ObjectRecord
+from graspsim.config import DEFAULT, Config
+from graspsim.errors import InputError
+from graspsim.frames import pose7_to_matrix
+from graspsim.sampling.antipodal import antipodal_candidates
+from graspsim.sampling.uniform import uniform_candidates
+from graspsim.scene.hand_world import TrialWorld
+
+SAMPLERS = {"antipodal": antipodal_candidates, "uniform": uniform_candidates}
+MAX_ROUNDS = 30
+
+
+@dataclass(frozen=True)
+class GraspSet:
+    """Sampled grasps: ``poses`` (n, 7) in the object frame, ``widths_m`` (n,) (uniform: NaN)."""
+
+    object_name: str
+    sampler: str
+    poses: np.ndarray
+    widths_m: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.poses)
+
+    def transforms(self) -> np.ndarray:
+        """The grasps as (n, 4, 4) transforms ``T_object_grasp``."""
+        return np.array([pose7_to_matrix(pose) for pose in self.poses]).reshape(-1, 4, 4)
+
+    def to_json(self) -> dict:
+        return {
+            "object": self.object_name,
+            "sampler": self.sampler,
+            "grasps": np.round(self.poses, 6).tolist(),
+            "width_m": [None if np.isnan(w) else round(float(w), 6) for w in self.widths_m],
+        }
+
+    def save_npz(self, path) -> None:
+        np.savez(path, object=self.object_name, sampler=self.sampler, grasps=self.poses,
+                 width_m=self.widths_m)  # fmt: skip
+
+
+def rng_for(seed: int, object_name: str, *stream: int) -> np.random.Generator:
+    """The random stream of (seed, object, *stream): independent of worker or call order."""
+    return np.random.default_rng([seed, zlib.crc32(object_name.encode()), *stream])
+
+
+def collision_free(world: TrialWorld, grasp_object: np.ndarray, config: Config) -> bool:
+    """True if the open gripper clears everything at the pose and along its last approach."""
+    settings = config.sampler
+    grasp_world = world.start_object_pose_world() @ pose7_to_matrix(grasp_object)
+    approach = grasp_world[:3, 2]
+    for back in np.linspace(0.0, settings.approach_distance_m, settings.approach_checks):
+        pose = grasp_world.copy()
+        pose[:3, 3] -= back * approach
+        if world.open_gripper_collides(pose, settings.collision_depth_m):
+            return False
+    return True
+
+
+def sample_grasps(
+    record: ObjectRecord,
+    count: int,
+    *,
+    seed: int = 0,
+    sampler: str = "antipodal",
+    config: Config = DEFAULT,
+    world: TrialWorld | None = None,
+) -> GraspSet:
+    """``count`` collision-free grasps of ``record`` (fewer only if the object allows no more)."""
+    if sampler not in SAMPLERS:
+        raise InputError(f"unknown sampler {sampler!r} (choose from {', '.join(SAMPLERS)})")
+    if count < 1:
+        raise InputError(f"-n must be at least 1, got {count}")
+    world = world or TrialWorld.build(record, config)
+    generate = SAMPLERS[sampler]
+    rng = rng_for(seed, record.name)
+    mesh = record.mesh
+    poses, widths = [], []
+    for _ in range(MAX_ROUNDS):
+        candidates, candidate_widths = generate(mesh, 2 * count, rng, config.sampler)
+        for pose, width in zip(candidates, candidate_widths, strict=True):
+            if collision_free(world, pose, config):
+                poses.append(pose)
+                widths.append(width)
+                if len(poses) == count:
+                    return GraspSet(record.name, sampler, np.asarray(poses), np.asarray(widths))
+    return GraspSet(record.name, sampler, np.asarray(poses).reshape(-1, 7), np.asarray(widths))

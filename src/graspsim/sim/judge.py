@@ -1,0 +1,54 @@
+"""Judging: recorded metrics -> (valid, reason). Criteria come from :mod:`graspsim.config`.
+
+Simulation records what happened; this module alone decides what it means, so every criterion
+is read, tested and changed in one place.
+
+Lift reasons, checked in this order:
+
+- ``collision``: the open gripper at the grasp pose already overlaps the object or the table;
+- ``approach_collision``: approaching moved the object more than ``max_approach_shift_m`` or
+  ``max_approach_rotation_deg`` before the fingers closed (the grasp was not executed as asked);
+- ``missed``: the fingers closed on nothing (pad gap below ``min_width_m``);
+- ``dropped``: at the end the object is not between the pads with both in contact;
+- ``slipped``: it moved more than ``max_slip_m`` relative to the gripper since the fingers closed;
+- ``rotated``: it turned more than ``max_rotation_deg`` relative to the gripper;
+- ``ok``: valid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from graspsim.config import LiftCriteria
+
+LIFT_REASONS = ("ok", "collision", "approach_collision", "missed", "dropped", "slipped", "rotated")
+
+
+@dataclass(frozen=True)
+class Verdict:
+    valid: bool
+    reason: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"valid": self.valid, "reason": self.reason}
+
+
+def judge_lift(metrics: dict[str, Any], criteria: LiftCriteria) -> Verdict:
+    """The lift verdict from a trial's metrics (see the module docstring for the order)."""
+    if metrics.get("collision", False):
+        return Verdict(False, "collision")
+    if (
+        metrics["approach_shift_m"] > criteria.max_approach_shift_m
+        or metrics["approach_rotation_deg"] > criteria.max_approach_rotation_deg
+    ):
+        return Verdict(False, "approach_collision")
+    if metrics["closed_width_m"] < criteria.min_width_m:
+        return Verdict(False, "missed")
+    if not metrics["object_in_gripper"]:
+        return Verdict(False, "dropped")
+    if metrics["slip_m"] > criteria.max_slip_m:
+        return Verdict(False, "slipped")
+    if metrics["rotation_deg"] > criteria.max_rotation_deg:
+        return Verdict(False, "rotated")
+    return Verdict(True, "ok")

@@ -1,0 +1,98 @@
+"""Labelling one grasp: validate the request, run the lift trial, return the JSON-ready result.
+
+This is what ``graspsim trial`` calls; the dataset generator calls the same functions in bulk.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from graspsim.assets.gripper import OPEN_CTRL
+from graspsim.assets.objects import ObjectRecord, get_object
+from graspsim.config import DEFAULT, Config
+from graspsim.errors import InputError
+from graspsim.frames import normalize_pose7
+from graspsim.sampling.width import closing_width
+from graspsim.scene.hand_world import TrialWorld
+from graspsim.sim.trial import run_lift
+
+ACTIONS = ("lift",)
+MAX_OPENING_M = 2 * OPEN_CTRL
+
+
+def parse_actions(text: str) -> list[str]:
+    """``"lift"`` or a comma list; ``"all"`` = every action. Unknown names are an InputError."""
+    names = list(ACTIONS) if text == "all" else [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in ACTIONS]
+    if unknown or not names:
+        raise InputError(
+            f"unknown action {', '.join(unknown) or text!r} (choose from {', '.join(ACTIONS)}, all)"
+        )
+    return names
+
+
+def check_grasp(record: ObjectRecord, pose: np.ndarray) -> np.ndarray:
+    """Normalise the quaternion; refuse NaN, a zero quaternion or a grasp wider than the opening."""
+    pose = normalize_pose7(pose)
+    width, too_wide = closing_width(record.mesh, pose, MAX_OPENING_M)
+    if too_wide:
+        raise InputError(
+            f"the object is wider than the gripper opens ({1000 * MAX_OPENING_M:.0f} mm) "
+            "along this grasp's closing axis"
+        )
+    return pose
+
+
+def _video_camera(world: TrialWorld, grasp_world: np.ndarray):
+    from graspsim.render import orbit_camera
+
+    centre = (world.start_object_pose_world()[:3, 3] + grasp_world[:3, 3]) / 2
+    centre[2] += 0.05
+    extent = max(0.25, float(max(world.record.extents_m)) * 1.8)
+    return orbit_camera(centre, extent, azimuth=150.0, elevation=-18.0)
+
+
+def label_grasp(
+    object_name: str | ObjectRecord,
+    pose: Any,
+    actions: str = "lift",
+    *,
+    video: str | Path | None = None,
+    config: Config = DEFAULT,
+    world: TrialWorld | None = None,
+) -> dict[str, Any]:
+    """Simulate ``pose`` (object frame) on the object and judge it for the asked actions."""
+    record = object_name if isinstance(object_name, ObjectRecord) else get_object(object_name)
+    wanted = parse_actions(actions)
+    pose = check_grasp(record, np.asarray(pose, dtype=float))
+    world = world or TrialWorld.build(record, config)
+    recorder = None
+    on_tick = None
+    if video is not None:
+        from graspsim.frames import pose7_to_matrix
+        from graspsim.render import VideoRecorder
+
+        camera = _video_camera(world, world.start_object_pose_world() @ pose7_to_matrix(pose))
+        tick_s = config.trial.control_period_steps * world.model.opt.timestep
+        recorder = VideoRecorder(world.model, tick_s, camera)
+        on_tick = lambda w: recorder.on_tick(w.data)  # noqa: E731
+    try:
+        lift = run_lift(world, pose, on_tick=on_tick)
+        if recorder is not None:
+            if not recorder.frames:  # judged before any physics (collision): show the pose
+                world.place_gripper(lift.grasp_world)
+                world.set_state(world.start_state)
+                recorder.capture(world.data)
+            recorder.write(video)
+    finally:
+        if recorder is not None:
+            recorder.close()
+    results = {"lift": lift.to_dict()}
+    return {
+        "object": record.name,
+        "pose": [round(float(v), 6) for v in pose],
+        "results": {name: results[name] for name in wanted},
+    }
