@@ -161,6 +161,10 @@ def cmd_grasps_sample(args: argparse.Namespace) -> int:
     record = get_object(args.object)
     with _stderr_console().status(f"sampling {args.n} {args.sampler} grasps of {record.name}"):
         grasps = sample_grasps(record, args.n, seed=args.seed, sampler=args.sampler)
+    if len(grasps) < args.n:
+        sys.stderr.write(
+            f"warning: found only {len(grasps)} of {args.n} collision-free grasps of {record.name}\n"
+        )
     if args.output:
         grasps.save_npz(args.output)
     if args.json or not args.output:

@@ -58,6 +58,7 @@ class SamplerConfig:
     max_width_m: float = 0.085  # below the 90 mm opening, leaving the pads room to close onto
     min_width_m: float = 0.002
     approaches_per_pair: int = 8
+    max_depth_offset_m: float = 0.045  # contacts up to 10 mm short of the 55 mm pad half-length
     approach_distance_m: float = 0.10  # the last approach segment checked for collisions
     approach_checks: int = 5
     uniform_margin_m: float = 0.03

@@ -54,6 +54,19 @@ def render_image(
             renderer.close()
 
 
+def preview_model(record: ObjectRecord, config: Config = DEFAULT) -> mujoco.MjModel:
+    """The object alone on a floor, lit, under a sky: the model previews are rendered from."""
+    root = object_model(record, config)
+    root.asset.add(
+        "texture", name="sky", type="skybox", builtin="gradient", rgb1=[0.93, 0.94, 0.97],
+        rgb2=[0.62, 0.68, 0.78], width=64, height=64,
+    )  # fmt: skip
+    root.worldbody.add("light", pos=[0.5, -0.5, 1.5], dir=[-0.3, 0.3, -1], diffuse=[0.6] * 3)
+    root.worldbody.add("geom", type="plane", size=[2, 2, 0.01], rgba=[0.85, 0.85, 0.85, 1], group=0)
+    root.visual.headlight.set_attributes(ambient=[0.4] * 3, diffuse=[0.5] * 3)
+    return compile_model(root)
+
+
 def object_preview(record: ObjectRecord, out_path: str | Path, config: Config = DEFAULT) -> Path:
     """Save a PNG of the object's visual mesh beside its CoACD hulls (one colour per hull)."""
     import matplotlib
@@ -61,15 +74,7 @@ def object_preview(record: ObjectRecord, out_path: str | Path, config: Config = 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    root = object_model(record, config)
-    root.asset.add(
-        "texture", name="sky", type="skybox", builtin="gradient", rgb1=[0.93, 0.94, 0.97],
-        rgb2=[0.62, 0.68, 0.78], width=64, height=64,
-    )  # fmt: skip
-    root.worldbody.add("light", pos=[0.5, -0.5, 1.5], dir=[-0.3, 0.3, -1], diffuse=[0.6] * 3)
-    root.worldbody.add("geom", type="plane", size=[1, 1, 0.01], rgba=[0.85, 0.85, 0.85, 1], group=0)
-    root.visual.headlight.set_attributes(ambient=[0.4] * 3, diffuse=[0.5] * 3)
-    model = compile_model(root)
+    model = preview_model(record, config)
     rng = np.random.default_rng(0)
     for geom in range(model.ngeom):
         if model.geom_group[geom] == COLLISION_GROUP:

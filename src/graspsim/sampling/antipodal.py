@@ -6,8 +6,11 @@
 3. keep the pair if ``min_width <= |p2 - p1| <= max_width`` and both normals lie inside the
    friction cone about the contact axis ``a = (p2 - p1) / |p2 - p1|``:
    ``angle(-n1, a) <= atan(mu)`` and ``angle(n2, a) <= atan(mu)``;
-4. the grasp x axis is ``+-a``, the origin ``(p1 + p2) / 2``; approach directions ``z`` are
-   spread evenly (random phase) by rotating a vector perpendicular to ``a`` about ``a``.
+4. the grasp x axis is ``+-a``; approach directions ``z`` are spread evenly (random phase) by
+   rotating a vector perpendicular to ``a`` about ``a``;
+5. the origin is ``(p1 + p2) / 2 - d z`` with ``d`` uniform in ``[0, max_depth_offset]``: the
+   contacts lie anywhere from the pad centres out towards the fingertips, so that low parts (a
+   pan's handle) can be pinched near the tips without the long fingers reaching the table.
 """
 
 from __future__ import annotations
@@ -87,7 +90,8 @@ def antipodal_candidates(
             axis = -axis  # the gripper is symmetric: both closing signs are the same contacts
         for approach in spread_approaches(axis, config.approaches_per_pair, rng):
             quat = Rotation.from_matrix(frame_from_axes(axis, approach)).as_quat()
-            poses.append(np.concatenate([centre, quat]))
+            depth = rng.uniform(0.0, config.max_depth_offset_m)
+            poses.append(np.concatenate([centre - depth * approach, quat]))
             pose_widths.append(width)
     if not poses:
         return np.zeros((0, 7)), np.zeros(0)

@@ -1,0 +1,87 @@
+"""Figures of the README: the kitchen library sheet and frame strips of a held and a failed lift.
+
+    python experiments/readme_figures.py            # writes docs/*.png
+
+Every picture is rendered from the simulation the package runs; nothing is drawn by hand.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import graspsim  # noqa: F401  (first: chooses the GL backend before mujoco loads)
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from graspsim.assets.objects import list_objects  # noqa: E402
+from graspsim.render import orbit_camera, preview_model, render_image  # noqa: E402
+from graspsim.scene import VISUAL_GROUP  # noqa: E402
+from graspsim.sim.label import label_grasp  # noqa: E402
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+def library_sheet(path: Path) -> None:
+    records = [r for r in list_objects() if r.source == "builtin"]
+    cols = 6
+    rows = int(np.ceil(len(records) / cols))
+    figure, axes = plt.subplots(rows, cols, figsize=(2.2 * cols, 2.4 * rows), dpi=90)
+    for axis in axes.flat:
+        axis.axis("off")
+    for axis, record in zip(axes.flat, records, strict=False):
+        model = preview_model(record)
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        extents = np.asarray(record.extents_m)
+        camera = orbit_camera(np.array([0, 0, extents[2] / 2]), float(extents.max()) * 0.9)
+        image = render_image(model, data, camera, width=240, height=240, groups=(0, VISUAL_GROUP))
+        axis.imshow(image)
+        axis.set_title(f"{record.name}\n{record.n_hulls} hulls, {1000 * record.mass_kg:.0f} g",
+                       fontsize=8)  # fmt: skip
+    figure.tight_layout()
+    figure.savefig(path)
+    plt.close(figure)
+
+
+def lift_strip(path: Path, object_name: str, pose: list[float], title: str) -> None:
+    """Four frames of a lift rollout (approach, closed, lifted, after the tugs)."""
+    import imageio.v2 as imageio
+
+    video = path.with_suffix(".mp4")
+    result = label_grasp(object_name, pose, video=video)
+    reader = imageio.get_reader(video)
+    fps = reader.get_meta_data()["fps"]
+    frames = [frame for frame in reader]
+    video.unlink()
+    picks = np.linspace(0, len(frames) - 1, 4).astype(int)
+    lift = result["results"]["lift"]
+    figure, axes = plt.subplots(1, 4, figsize=(12, 2.6), dpi=90)
+    for axis, index in zip(axes, picks, strict=True):
+        axis.imshow(frames[index])
+        axis.axis("off")
+        axis.set_title(f"t = {index / fps:.1f} s", fontsize=9)
+    verdict = "valid" if lift["valid"] else f"invalid ({lift['reason']})"
+    figure.suptitle(f"{title}: lift {verdict}", fontsize=11)
+    figure.tight_layout()
+    figure.savefig(path)
+    plt.close(figure)
+
+
+def main() -> None:
+    DOCS.mkdir(exist_ok=True)
+    library_sheet(DOCS / "library.png")
+    lift_strip(DOCS / "lift_valid.png", "coke_can", [0, 0, 0.06, 0.5, 0.5, 0.5, 0.5],
+               "coke_can, side grasp at mid height")  # fmt: skip
+    lift_strip(DOCS / "lift_invalid.png", "bowl_salad",
+               [0.0332, -0.1013, 0.0724, 0.764, -0.5062, -0.2772, 0.2887],
+               "bowl_salad (714 g), pinched at its rim")  # fmt: skip
+    print(f"wrote figures to {DOCS}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,87 @@
+"""`graspsim trial` and `graspsim bench` from the command line."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from graspsim.cli import main
+
+SIDE = ["0", "0", "0.06", "0.5", "0.5", "0.5", "0.5"]
+
+
+def _refused(capfd, argv, match):
+    with pytest.raises(SystemExit) as raised:
+        raise SystemExit(main(argv))
+    err = capfd.readouterr().err.strip()
+    assert raised.value.code == 2
+    assert len(err.splitlines()) == 1 and err.startswith("error: ") and match in err, err
+
+
+def test_trial_json_reports_lift_with_metrics(capsys):
+    assert main(["trial", "coke_can", "--pose", *SIDE, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["object"] == "coke_can"
+    assert data["pose"] == pytest.approx([0, 0, 0.06, 0.5, 0.5, 0.5, 0.5])
+    lift = data["results"]["lift"]
+    assert lift["valid"] is True and lift["reason"] == "ok"
+    for key in ("object_in_gripper", "slip_m", "rotation_deg", "max_penetration_m",
+                "final_width_m", "left_pad_contacts", "right_pad_contacts"):  # fmt: skip
+        assert key in lift["metrics"]
+
+
+def test_negative_values_and_a_non_unit_quaternion_are_accepted(capsys):
+    # The paper's style of pose: negative numbers are values, not flags; q is normalised.
+    argv = ["trial", "coke_can", "--pose", "-0.02", "0", "0.06", "1", "-1", "-1", "1", "--json"]
+    assert main(argv) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["pose"][3:] == pytest.approx([0.5, -0.5, -0.5, 0.5])
+    assert "lift" in data["results"]
+
+
+@pytest.mark.parametrize(
+    ("pose", "match"),
+    [
+        (["0", "0", "nan", "0", "0", "0", "1"], "finite"),
+        (["0", "0", "0.06", "0", "0", "0", "0"], "quaternion is zero"),
+        (["0", "0", "0.06", "0", "0", "0"], "--pose"),
+    ],
+)
+def test_bad_poses_are_refused(capfd, pose, match):
+    _refused(capfd, ["trial", "coke_can", "--pose", *pose], match)
+
+
+def test_wider_than_the_gripper_is_refused(capfd):
+    # Closing along x through the floor of the 270 mm plate: wider than the 90 mm opening.
+    _refused(capfd, ["trial", "plate_dinner", "--pose", "0", "0", "0.002", "0", "0", "0", "1"],
+             "wider than the gripper")  # fmt: skip
+
+
+def test_unknown_object_and_action_are_refused(capfd):
+    _refused(capfd, ["trial", "teapot", "--pose", *SIDE], "unknown object")
+    _refused(capfd, ["trial", "coke_can", "--pose", *SIDE, "--action", "juggle"], "unknown action")
+
+
+@pytest.mark.slow
+def test_video_is_an_h264_mp4_of_the_rollout(tmp_path, capsys):
+    import imageio.v2 as imageio
+
+    out = tmp_path / "lift.mp4"
+    assert main(["trial", "coke_can", "--pose", *SIDE, "--video", str(out)]) == 0
+    reader = imageio.get_reader(out)
+    meta = reader.get_meta_data()
+    frames = [frame for frame in reader]
+    assert meta["codec"] == "h264"
+    assert 25 <= meta["fps"] <= 35
+    assert frames[0].shape[0] >= 240 and frames[0].shape[1] >= 320
+    assert len(frames) >= 0.9 * meta["fps"] * 2.5  # the whole ~2.7 s rollout
+    assert abs(frames[0].astype(float) - frames[-1].astype(float)).mean() > 1  # it moves
+
+
+def test_bench_reports_its_ratio(capsys):
+    assert main(["bench", "--trials", "4", "--json"]) == 0
+    figures = json.loads(capsys.readouterr().out)
+    for key in ("trials_per_s", "trial_steps_per_s", "raw_steps_per_s", "overhead_ratio"):
+        assert figures[key] > 0
+    assert figures["trials"] == 4
