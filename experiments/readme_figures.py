@@ -9,9 +9,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import graspsim  # noqa: F401  (first: chooses the GL backend before mujoco loads)
-
 import matplotlib
+
+import graspsim  # noqa: F401  (first: chooses the GL backend before mujoco loads)
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402

@@ -86,6 +86,8 @@ def test_container_opening_lies_on_its_rim(built, name: str) -> None:
 def test_walls_are_at_least_2_5_mm(built, name: str) -> None:
     obj = built[name]
     center = np.asarray(obj.opening.center_m)
+    if obj.family == "can":
+        center[:2] = 0.0  # a can's mouth sits off its axis, by the rim: cut about the axis
     z = 0.5 * center[2]
     section = obj.mesh.section(plane_origin=[center[0], center[1], z], plane_normal=[0, 0, 1])
     offsets = section.vertices[:, :2] - center[:2]
@@ -108,8 +110,8 @@ def test_plate_has_no_opening(built) -> None:
 def test_coke_can_is_a_330_ml_can(built) -> None:
     can = built["coke_can"]
     assert np.allclose(can.mesh.extents, [0.066, 0.066, 0.122], atol=1e-3)
-    assert can.opening.center_m == pytest.approx((0.0, 0.0, 0.122), abs=1e-6)
-    assert can.opening.outer_radius_m == pytest.approx(0.033, abs=1e-6)
+    assert can.opening.center_m == pytest.approx((0.020, 0.0, 0.122), abs=1e-6)
+    assert can.opening.outer_radius_m == pytest.approx(0.013, abs=1e-6)
     assert can.opening.inner_radius_m == pytest.approx(0.009, abs=1e-6)
     assert 0.013 < can.mesh.volume * can.density_kg_m3 < 0.017
 

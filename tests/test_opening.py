@@ -36,11 +36,17 @@ def test_detects_the_generator_opening(name: str) -> None:
     _assert_recovers(name)
 
 
-@pytest.mark.parametrize(
-    "name", ["glass_highball", "jug_water", "pot_stock", "coke_can", "pan_frying"]
-)
+@pytest.mark.parametrize("name", ["glass_highball", "jug_water", "pot_stock", "pan_frying"])
 def test_detects_the_opening_of_other_containers(name: str) -> None:
     _assert_recovers(name)
+
+
+def test_detects_the_off_centre_mouth_of_a_can() -> None:
+    truth = generate(SPECS["coke_can"])
+    found = detect_cavity_opening(truth.mesh)
+    assert found is not None
+    assert np.allclose(found.center_m, truth.opening.center_m, atol=0.003)
+    assert found.inner_radius_m == pytest.approx(truth.opening.inner_radius_m, rel=0.15)
 
 
 def test_detection_follows_the_mesh_when_moved() -> None:

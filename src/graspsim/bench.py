@@ -7,7 +7,8 @@ shared, noisy machine where absolute rates are not:
 - ``trial_steps_per_s``: physics steps those trials simulated, per second;
 - ``raw_steps_per_s``: the same model stepped by bare ``mj_step(nstep=k)`` calls over the very
   control sequences the trials used (from the same start states), with no checks at all;
-- ``overhead_ratio = trial_steps_per_s / raw_steps_per_s`` (1.0 = the trial is physics-bound).
+- ``overhead_ratio = trial_steps_per_s / raw_steps_per_s`` (1.0 = the trial is physics-bound);
+- ``labelled_grasps_per_s``: grasps labelled for lift and all five actions (up to 5 grasps).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from graspsim.assets.objects import get_object
 from graspsim.config import DEFAULT, Config
 from graspsim.sampling import sample_grasps
 from graspsim.scene.hand_world import TrialWorld
+from graspsim.sim.label import label_grasp
 from graspsim.sim.trial import run_lift
 
 
@@ -64,6 +66,13 @@ def run_bench(
     )
     raw_time = time.perf_counter() - start
 
+    # Fully labelled grasps: lift + the five actions, each branching from the lifted snapshot.
+    labelled = grasps.poses[: max(1, min(5, len(grasps)))]
+    start = time.perf_counter()
+    for pose in labelled:
+        label_grasp(record, pose, "all", world=world, config=config)
+    label_time = time.perf_counter() - start
+
     trial_rate = trial_steps / trial_time
     raw_rate = raw_steps / raw_time if raw_time > 0 else float("nan")
     return {
@@ -76,5 +85,7 @@ def run_bench(
         "raw_steps_per_s": round(raw_rate),
         "overhead_ratio": round(trial_rate / raw_rate, 3),
         "mean_steps_per_trial": round(trial_steps / max(len(results), 1)),
+        "labelled_grasps_per_s": round(len(labelled) / label_time, 3),
+        "particles": world.n_particles,
         "timestep_s": world.model.opt.timestep,
     }

@@ -132,7 +132,7 @@ def cmd_objects_build(args: argparse.Namespace) -> int:
             names, out_dir=Path(args.out) if args.out else None, force=args.force,
             on_progress=advance,
         )  # fmt: skip
-    print(f"rebuilt {len(written)} of {total} objects")
+    print(f"wrote {len(written)} objects")
     return 0
 
 
@@ -163,7 +163,7 @@ def cmd_grasps_sample(args: argparse.Namespace) -> int:
         grasps = sample_grasps(record, args.n, seed=args.seed, sampler=args.sampler)
     if len(grasps) < args.n:
         sys.stderr.write(
-            f"warning: found only {len(grasps)} of {args.n} collision-free grasps of {record.name}\n"
+            f"warning: only {len(grasps)} of {args.n} collision-free grasps of {record.name}\n"
         )
     if args.output:
         grasps.save_npz(args.output)
@@ -293,7 +293,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--pose", nargs=7, type=_finite_float, required=True,
         metavar=("X", "Y", "Z", "QX", "QY", "QZ", "QW"), help="grasp in the object frame",
     )  # fmt: skip
-    trial.add_argument("--action", default="lift", help="lift (more actions come with issue 3)")
+    trial.add_argument(
+        "--action", default="lift",
+        help="lift, clean, serve, pour, push, pull, a comma list, or all (the five)",
+    )  # fmt: skip
     trial.add_argument("--video", default=None, help="write the rollout to this mp4")
     trial.add_argument("--json", action="store_true")
     trial.set_defaults(run=cmd_trial)

@@ -66,6 +66,18 @@ class SamplerConfig:
 
 
 @dataclass(frozen=True)
+class ContentsConfig:
+    """Particles that fill containers (see :mod:`graspsim.sim.contents`)."""
+
+    count: int = 32
+    radius_fraction: float = 0.3  # of the opening's inner radius
+    min_radius_m: float = 0.0025
+    max_radius_m: float = 0.006
+    gap_m: float = 0.0005
+    density_kg_m3: float = 1000.0
+
+
+@dataclass(frozen=True)
 class TrialConfig:
     """The scripted lift trial: open-loop targets at ``control_period_steps`` x timestep."""
 
@@ -98,13 +110,53 @@ class LiftCriteria:
 
 
 @dataclass(frozen=True)
+class ActionConfig:
+    """Scripted action rollouts and their physical criteria (see :mod:`graspsim.sim.actions`)."""
+
+    # pour
+    pour_tilt_deg: float = 110.0
+    pour_tilt_duration_s: float = 1.0
+    pour_pause_s: float = 1.0
+    pour_height_above_rim_m: float = 0.04
+    pour_min_fraction: float = 0.25  # of the particles must land in the glass
+    clearance_margin_m: float = 0.01
+    clearance_height_m: float = 0.10
+    # push / pull
+    slide_distance_m: float = 0.15
+    slide_duration_s: float = 1.5
+    slide_press_m: float = 0.001
+    vertical_approach_deg: float = 30.0  # approaches this close to vertical push along +x
+    max_tracking_error_m: float = 0.02
+    max_tilt_deg: float = 15.0
+    min_table_contact_fraction: float = 0.9
+    table_contact_tolerance_m: float = 0.002  # lowest point this close to the table: touching
+    # serve
+    serve_offset_m: tuple[float, float] = (0.30, 0.0)
+    serve_rise_m: float = 0.10
+    serve_carry_s: float = 1.5
+    serve_max_spilled: int = 0
+    serve_max_target_error_m: float = 0.03
+    serve_max_tilt_deg: float = 10.0
+    serve_max_drag_m: float = 0.01
+    withdraw_distance_m: float = 0.10
+    # clean
+    clean_clearance_m: float = 0.05
+    release_wait_s: float = 1.0
+    # shared
+    move_speed_m_s: float = 0.35
+    settle_s: float = 0.3
+
+
+@dataclass(frozen=True)
 class Config:
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     decomposition: DecompositionConfig = field(default_factory=DecompositionConfig)
     mesh_import: ImportConfig = field(default_factory=ImportConfig)
     sampler: SamplerConfig = field(default_factory=SamplerConfig)
+    contents: ContentsConfig = field(default_factory=ContentsConfig)
     trial: TrialConfig = field(default_factory=TrialConfig)
     lift: LiftCriteria = field(default_factory=LiftCriteria)
+    actions: ActionConfig = field(default_factory=ActionConfig)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

@@ -129,7 +129,13 @@ _DEFAULTS: dict[str, dict[str, float]] = {
         "spout_width": 0.032,
         "spout_rise": 0.006,
     },
-    "can": {"radius": 0.033, "height": 0.122, "wall": 0.0025, "mouth_radius": 0.009},
+    "can": {
+        "radius": 0.033,
+        "height": 0.122,
+        "wall": 0.0025,
+        "mouth_radius": 0.009,
+        "mouth_offset": 0.020,
+    },
     "plate": {"radius": 0.135, "foot_radius": 0.080, "height": 0.013, "thickness": 0.005},
     "bowl": {
         "top_radius": 0.075,
@@ -301,34 +307,40 @@ def _build_jug(p: dict[str, float]) -> GeneratedObject:
 
 
 def make_can(params: Mapping[str, float], rng: np.random.Generator) -> GeneratedObject:
-    """A drinks can: a closed hollow cylinder with a round mouth in the centre of the lid.
+    """A drinks can: a closed hollow cylinder with a round mouth in the lid, near its rim.
 
     Parameters (metres, defaults): ``radius`` 0.033, ``height`` 0.122 (a 330 ml can),
-    ``wall`` 0.0025 (side wall, floor and lid), ``mouth_radius`` 0.009, ``jitter`` 0. Opening:
-    centre = the mouth centre on the lid, inner radius = ``mouth_radius``, outer radius =
-    ``radius`` (the whole lid surrounds the mouth).
+    ``wall`` 0.0025 (side wall, floor and lid), ``mouth_radius`` 0.009, ``mouth_offset`` 0.020
+    (from the can's axis along +x: a real can's mouth sits by the rim, its edge 1.5 mm from the
+    inner wall, so that contents reach it when the can is tipped), ``jitter`` 0.
+    Opening: centre = the mouth centre on the lid, inner radius = ``mouth_radius``, outer radius
+    = ``radius - mouth_offset`` (the largest circle about the mouth that stays on the lid).
     """
     return _make("can", params, rng, _build_can)
 
 
 def _build_can(p: dict[str, float]) -> GeneratedObject:
     radius, height, wall, mouth = p["radius"], p["height"], p["wall"], p["mouth_radius"]
-    if not mouth < radius - wall - 0.002 or height < 4 * wall:
+    offset = p["mouth_offset"]
+    if not offset + mouth <= radius - wall - 0.001 or height < 4 * wall:
         raise InputError("can mouth must fit inside the lid, and the can must be taller")
-    profile = np.array(
-        [
-            (0.0, 0.0),
-            (radius, 0.0),
-            (radius, height),
-            (mouth, height),
-            (mouth, height - wall),
-            (radius - wall, height - wall),
-            (radius - wall, wall),
-            (0.0, wall),
-        ]
+    shell = _revolve(np.array([(0.0, 0.0), (radius, 0.0), (radius, height), (0.0, height)]))
+    cavity = _revolve(
+        np.array(
+            [
+                (0.0, wall),
+                (radius - wall, wall),
+                (radius - wall, height - wall),
+                (0.0, height - wall),
+            ]
+        )  # fmt: skip
     )
-    opening = Opening((0.0, 0.0, height), _UP, mouth, radius)
-    return _finish("can", _revolve(profile), opening, p)
+    hole = trimesh.creation.cylinder(radius=mouth, height=4 * wall, sections=32)
+    hole.apply_translation([offset, 0.0, height - wall / 2])
+    body = trimesh.boolean.difference([shell, cavity, hole], engine="manifold")
+    # Outer rim radius: the largest circle about the mouth that stays on the lid.
+    opening = Opening((offset, 0.0, height), _UP, mouth, radius - offset)
+    return _finish("can", body, opening, p)
 
 
 def make_plate(params: Mapping[str, float], rng: np.random.Generator) -> GeneratedObject:
@@ -553,7 +565,11 @@ BUILTIN_OBJECTS: tuple[ObjectSpec, ...] = (
         },
     ),
     ObjectSpec("coke_can", "can", {}),
-    ObjectSpec("can_slim", "can", {"radius": 0.0265, "height": 0.134, "mouth_radius": 0.0085}),
+    ObjectSpec(
+        "can_slim",
+        "can",
+        {"radius": 0.0265, "height": 0.134, "mouth_radius": 0.0085, "mouth_offset": 0.014},
+    ),
     ObjectSpec("plate_dinner", "plate", {}),
     ObjectSpec(
         "plate_side",

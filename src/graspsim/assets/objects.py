@@ -222,8 +222,8 @@ def build_builtin(
 ) -> list[Path]:
     """(Re)build built-in objects from their generator specs into ``out_dir``.
 
-    An object whose mesh and decomposition key are unchanged is left alone unless ``force``;
-    hulls come from the content-addressed cache when the key was seen before.
+    Every record is rewritten from the generator; hulls are decomposed only when no shipped or
+    cached decomposition has the same content key (``force`` decomposes regardless).
     """
     out_dir = out_dir or builtin_dir()
     wanted = set(names) if names is not None else None
@@ -235,16 +235,18 @@ def build_builtin(
         if on_progress:
             on_progress(spec.name)
         generated = families.generate(spec)
-        key = decomposition.mesh_key(generated.mesh, config.decomposition)
         folder = out_dir / spec.name
-        key_file = folder / "hulls.key"
-        if not force and key_file.is_file() and key_file.read_text().strip() == key:
-            continue
-        hulls, key = decomposition.cached_decomposition(generated.mesh, config.decomposition)
+        # The record is always rewritten (cheap); hulls are reused whenever the content key of
+        # (mesh, decomposition parameters) matches the shipped or cached ones.
+        shipped = None if force else folder / "hulls.npz"
+        cache = None if not force else Path(tempfile.mkdtemp(prefix="graspsim-force-"))
+        hulls, key = decomposition.cached_decomposition(
+            generated.mesh, config.decomposition, shipped=shipped, cache_dir=cache
+        )
         provenance = {
             "generator": "graspsim.assets.families",
             "family": spec.family,
-            "params": dict(spec.params),
+            "params": dict(generated.params),
             "seed": spec.seed,
             "material": generated.material,
             "decomposition": asdict(config.decomposition),
@@ -253,6 +255,8 @@ def build_builtin(
             folder, spec.name, spec.family, generated.mesh, hulls, key,
             generated.density_kg_m3, generated.opening, provenance, overwrite=True,
         )  # fmt: skip
+        if cache is not None:
+            shutil.rmtree(cache, ignore_errors=True)
         written.append(folder)
     return written
 

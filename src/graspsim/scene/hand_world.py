@@ -17,7 +17,7 @@ from graspsim.assets.objects import ObjectRecord
 from graspsim.config import DEFAULT, Config
 from graspsim.errors import ModelError
 from graspsim.frames import pose7_to_matrix, quat_wxyz_to_xyzw, quat_xyzw_to_wxyz
-from graspsim.scene.kitchen import add_object, compile_model, kitchen_arena
+from graspsim.scene.kitchen import OBJECT_SPOT, add_object, compile_model, kitchen_arena
 
 HAND = "floating_gripper/"
 FINGERS = HAND + gripper_model.PREFIX
@@ -38,6 +38,7 @@ class TrialWorld:
     record: ObjectRecord
     config: Config
     model: mujoco.MjModel
+    particle_radius_m: float = 0.0
     data: mujoco.MjData = field(init=False)
 
     def __post_init__(self) -> None:
@@ -73,6 +74,10 @@ class TrialWorld:
         hand_bodies = {b for b in range(m.nbody) if self._is_under(b, self.mount_body)}
         self.is_gripper_geom = np.array([body_of_geom[g] in hand_bodies for g in range(m.ngeom)])
         self.is_object_geom = (body_of_geom == self.object_body) & (m.geom_contype > 0)
+        self.particle_bodies = np.array(
+            [b for b in range(m.nbody) if m.body(b).name.startswith("particle_")], dtype=int
+        )
+        self.is_particle_geom = np.isin(body_of_geom, self.particle_bodies)
         self.data = mujoco.MjData(m)
         self.start_state = self._settled_start_state()
 
@@ -84,11 +89,21 @@ class TrialWorld:
         return False
 
     @classmethod
-    def build(cls, record: ObjectRecord, config: Config = DEFAULT) -> TrialWorld:
+    def build(
+        cls, record: ObjectRecord, config: Config = DEFAULT, *, contents: bool = True
+    ) -> TrialWorld:
+        """Compile the kitchen with ``record``, the floating gripper and (for a container with
+        ``contents``) its particles, and settle it."""
+        from graspsim.sim.contents import add_particles, place_contents
+
         arena = kitchen_arena(config)
         add_object(arena, record, config)
         arena.attach(gripper_model.floating_gripper_mjcf(config.physics))
-        return cls(record, config, compile_model(arena))
+        fill = place_contents(record, config.contents, config.contents.count) if contents else None
+        if fill is not None:
+            add_particles(arena, fill, OBJECT_SPOT)
+        radius = fill.radius_m if fill is not None else 0.0
+        return cls(record, config, compile_model(arena), particle_radius_m=radius)
 
     # ------------------------------------------------------------------ state
 
@@ -151,6 +166,23 @@ class TrialWorld:
 
     # ------------------------------------------------------------------ contacts
 
+    @property
+    def n_particles(self) -> int:
+        return len(self.particle_bodies)
+
+    def particle_positions(self) -> np.ndarray:
+        """World positions of the particles now, shape (n, 3)."""
+        return self.data.xpos[self.particle_bodies]
+
+    def particles_in_object(self) -> np.ndarray:
+        """Which particles are inside the object's bounding box (object frame), shape (n,)."""
+        if not self.n_particles:
+            return np.zeros(0, dtype=bool)
+        world_to_object = np.linalg.inv(self.object_pose_world())
+        local = self.particle_positions() @ world_to_object[:3, :3].T + world_to_object[:3, 3]
+        lower, upper = self.record.mesh.bounds
+        return np.all((local >= lower) & (local <= upper), axis=1)
+
     def pad_gap(self) -> float:
         return gripper_model.pad_gap(self.model, self.data, FINGERS)
 
@@ -179,6 +211,15 @@ class TrialWorld:
             "penetration": float(depth.max()) if depth.size else 0.0,
         }
 
+    def object_touches_table(self) -> bool:
+        d = self.data
+        n = d.ncon
+        if n == 0:
+            return False
+        g1, g2 = d.contact.geom1[:n], d.contact.geom2[:n]
+        table = (g1 == self.table_geom) | (g2 == self.table_geom)
+        return bool(np.any(table & (self.is_object_geom[g1] | self.is_object_geom[g2])))
+
     def gripper_contact_extremes(self) -> tuple[int, float]:
         """(gripper-table contact count, deepest gripper penetration in m) of the current state."""
         d = self.data
@@ -194,7 +235,7 @@ class TrialWorld:
         return table, float(-contact.dist[:n][gripper].min())
 
     def open_gripper_collides(self, grasp_world: np.ndarray, depth_m: float) -> bool:
-        """Does the open gripper at ``grasp_world`` overlap anything (object, table, props)?"""
+        """Does the open gripper at ``grasp_world`` overlap the object, the table or a prop?"""
         m, d = self.model, self.data
         self.place_gripper(grasp_world)
         mujoco.mj_setState(m, d, self.start_state, mujoco.mjtState.mjSTATE_INTEGRATION)
@@ -207,7 +248,9 @@ class TrialWorld:
             return False
         g1, g2 = d.contact.geom1[:n], d.contact.geom2[:n]
         involves_gripper = self.is_gripper_geom[g1] ^ self.is_gripper_geom[g2]
-        return bool(np.any(involves_gripper & (d.contact.dist[:n] < -depth_m)))
+        # Contents are not obstacles: a finger may dip into a cup's "liquid".
+        solid = ~(self.is_particle_geom[g1] | self.is_particle_geom[g2])
+        return bool(np.any(involves_gripper & solid & (d.contact.dist[:n] < -depth_m)))
 
 
 def object_to_world(world: TrialWorld, pose7_object: np.ndarray) -> np.ndarray:

@@ -17,15 +17,16 @@ from graspsim.errors import InputError
 from graspsim.frames import normalize_pose7
 from graspsim.sampling.width import closing_width
 from graspsim.scene.hand_world import TrialWorld
+from graspsim.sim.actions import ACTIONS as ROLLOUTS
 from graspsim.sim.trial import run_lift
 
-ACTIONS = ("lift",)
+ACTIONS = ("lift", *ROLLOUTS)
 MAX_OPENING_M = 2 * OPEN_CTRL
 
 
 def parse_actions(text: str) -> list[str]:
-    """``"lift"`` or a comma list; ``"all"`` = every action. Unknown names are an InputError."""
-    names = list(ACTIONS) if text == "all" else [n.strip() for n in text.split(",") if n.strip()]
+    """``"lift"``, an action, a comma list, or ``"all"`` (the five). Unknown names: InputError."""
+    names = list(ROLLOUTS) if text == "all" else [n.strip() for n in text.split(",") if n.strip()]
     unknown = [n for n in names if n not in ACTIONS]
     if unknown or not names:
         raise InputError(
@@ -81,6 +82,18 @@ def label_grasp(
         on_tick = lambda w: recorder.on_tick(w.data)  # noqa: E731
     try:
         lift = run_lift(world, pose, on_tick=on_tick)
+        results = {"lift": lift.to_dict()}
+        for name in wanted:
+            if name == "lift":
+                continue
+            if name == "pour" and record.opening is None:
+                # A property of the object, whatever the grasp: nothing to pour from.
+                results[name] = {"valid": False, "reason": "no_opening", "metrics": {}}
+                continue
+            if not lift.verdict.valid:
+                results[name] = {"valid": False, "reason": "lift_failed", "metrics": {}}
+                continue
+            results[name] = ROLLOUTS[name](world, lift, on_tick).to_dict()
         if recorder is not None:
             if not recorder.frames:  # judged before any physics (collision): show the pose
                 world.place_gripper(lift.grasp_world)
@@ -90,9 +103,8 @@ def label_grasp(
     finally:
         if recorder is not None:
             recorder.close()
-    results = {"lift": lift.to_dict()}
     return {
         "object": record.name,
         "pose": [round(float(v), 6) for v in pose],
-        "results": {name: results[name] for name in wanted},
+        "results": {"lift": results["lift"], **{n: results[n] for n in wanted if n != "lift"}},
     }

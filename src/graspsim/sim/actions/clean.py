@@ -1,0 +1,68 @@
+"""``clean``: the paper's kitchen example, the coke can thrown into the bin.
+
+Motion (from the lifted snapshot): rise until the object's lowest point clears the bin's walls
+by ``clean_clearance_m``; travel until the object's centre is over the bin's centre; open the
+fingers and wait ``release_wait_s``; withdraw straight up.
+
+Criteria, in order: ``dropped`` (not held on arrival over the bin), ``not_released`` (a pad
+still touches the object at the end), ``missed_target`` (the object did not end inside the bin:
+its centre within the bin's inner walls and below their top), ``ok``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from graspsim.assets.gripper import OPEN_CTRL
+from graspsim.scene import BIN_CENTER
+from graspsim.scene.hand_world import TrialWorld
+from graspsim.scene.kitchen import BIN_HALF_SIZE
+from graspsim.sim.actions.base import (
+    ActionResult,
+    TickCallback,
+    lowest_point_height,
+    roll_out,
+    rounded,
+    start_from_lift,
+    travel_time,
+)
+from graspsim.sim.judge import Verdict
+from graspsim.sim.trial import LiftResult
+
+
+def inside_bin(position: np.ndarray) -> bool:
+    hx, hy, hz = BIN_HALF_SIZE
+    offset = position - BIN_CENTER
+    return bool(abs(offset[0]) <= hx and abs(offset[1]) <= hy and 0.0 <= offset[2] <= 2 * hz)
+
+
+def run_clean(
+    world: TrialWorld, lift: LiftResult, on_tick: TickCallback | None = None
+) -> ActionResult:
+    settings = world.config.actions
+    schedule = start_from_lift(world, lift)
+    centre = world.data.xipos[world.object_body].copy()  # centre of mass, world
+    rise = max(0.0, 2 * BIN_HALF_SIZE[2] + settings.clean_clearance_m - lowest_point_height(world))
+    schedule.move(np.array([0, 0, rise, 0, 0, 0]), travel_time(rise, settings.move_speed_m_s))
+    travel = np.zeros(6)
+    travel[:2] = BIN_CENTER[:2] - centre[:2]
+    schedule.move(travel, travel_time(float(np.linalg.norm(travel[:2])), settings.move_speed_m_s))
+    schedule.hold(settings.settle_s)
+    arrival = len(schedule)
+    schedule.hold(settings.release_wait_s, fingers=OPEN_CTRL)
+    schedule.move(np.array([0, 0, 0.1, 0, 0, 0]), 0.5)
+    trace = roll_out(world, schedule, on_tick)
+
+    final = np.asarray(trace.object_position[-1])
+    metrics = {
+        "final_position_m": [rounded(v, 4) for v in final],
+        "in_bin": inside_bin(final),
+        "released": not trace.touching[-1],
+    }
+    if not trace.held[arrival - 1]:
+        return ActionResult(Verdict(False, "dropped"), metrics)
+    if not metrics["released"]:
+        return ActionResult(Verdict(False, "not_released"), metrics)
+    if not metrics["in_bin"]:
+        return ActionResult(Verdict(False, "missed_target"), metrics)
+    return ActionResult(Verdict(True, "ok"), metrics)

@@ -1,0 +1,79 @@
+"""``serve``: carry the filled object 30 cm across and 10 cm up, set it down upright, let go.
+
+Motion (from the lifted snapshot): rise ``serve_rise_m`` while travelling ``serve_offset_m``
+(world x, y) over ``serve_carry_s``; descend until the lowest point is 1 mm above the table;
+open the fingers; withdraw ``withdraw_distance_m`` back along the approach axis.
+
+The target spot is the object's starting spot on the table plus ``serve_offset_m``.
+
+Criteria, in order: ``dropped`` (not held when the carry ends), ``spilled`` (more than
+``serve_max_spilled`` particles outside the object's bounding box at any tick before the
+release), ``toppled`` (final tilt above ``serve_max_tilt_deg``), ``missed_target`` (final
+horizontal distance to the spot above ``serve_max_target_error_m``), ``dragged`` (the withdrawing
+hand moved the object more than ``serve_max_drag_m``), ``ok``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from graspsim.assets.gripper import OPEN_CTRL
+from graspsim.scene.hand_world import TrialWorld
+from graspsim.sim.actions.base import (
+    ActionResult,
+    TickCallback,
+    lowest_point_height,
+    roll_out,
+    rounded,
+    start_from_lift,
+    travel_time,
+)
+from graspsim.sim.judge import Verdict
+from graspsim.sim.trial import LiftResult
+
+
+def run_serve(
+    world: TrialWorld, lift: LiftResult, on_tick: TickCallback | None = None
+) -> ActionResult:
+    settings = world.config.actions
+    start_spot = world.start_object_pose_world()[:3, 3]
+    target = start_spot[:2] + np.asarray(settings.serve_offset_m)
+    schedule = start_from_lift(world, lift)
+    carry = np.zeros(6)
+    carry[:2] = settings.serve_offset_m
+    carry[2] = settings.serve_rise_m
+    schedule.move(carry, settings.serve_carry_s)
+    descend = lowest_point_height(world) + settings.serve_rise_m - 0.001
+    schedule.move(np.array([0, 0, -descend, 0, 0, 0]), travel_time(descend, 0.2))
+    schedule.hold(settings.settle_s)
+    release = len(schedule)
+    schedule.hold(0.4, fingers=OPEN_CTRL)
+    withdraw_start = len(schedule)
+    assert lift.grasp_world is not None
+    back = np.zeros(6)
+    back[:3] = -settings.withdraw_distance_m * lift.grasp_world[:3, 2]
+    schedule.move(back, travel_time(settings.withdraw_distance_m, 0.2))
+    schedule.hold(settings.settle_s)
+    trace = roll_out(world, schedule, on_tick)
+
+    objects = np.asarray(trace.object_position)
+    spilled = int(np.max(trace.particles_out[:release])) if world.n_particles else 0
+    drag = float(np.linalg.norm(objects[-1] - objects[withdraw_start - 1]))
+    metrics = {
+        "particles": world.n_particles,
+        "particles_spilled": spilled,
+        "target_error_m": rounded(float(np.linalg.norm(objects[-1][:2] - target))),
+        "tilt_deg": rounded(float(trace.tilt_deg()[-1]), 2),
+        "drag_m": rounded(drag),
+    }
+    if not trace.held[release - 1]:
+        return ActionResult(Verdict(False, "dropped"), metrics)
+    if spilled > settings.serve_max_spilled:
+        return ActionResult(Verdict(False, "spilled"), metrics)
+    if metrics["tilt_deg"] > settings.serve_max_tilt_deg:
+        return ActionResult(Verdict(False, "toppled"), metrics)
+    if metrics["target_error_m"] > settings.serve_max_target_error_m:
+        return ActionResult(Verdict(False, "missed_target"), metrics)
+    if drag > settings.serve_max_drag_m:
+        return ActionResult(Verdict(False, "dragged"), metrics)
+    return ActionResult(Verdict(True, "ok"), metrics)

@@ -1,0 +1,99 @@
+"""``push`` and ``pull``: slide the object 15 cm over the table while holding it.
+
+Motion (from the lifted snapshot): set the object back down (descend by the height of its lowest
+point above the table, plus ``slide_press_m`` so that it stays in contact), then move the hand
+``slide_distance_m`` horizontally along ``+d`` (push: the object ahead of the hand, away from the
+wrist) or ``-d`` (pull: drawn behind the hand, towards the wrist), and hold.
+
+The direction ``d`` is the horizontal part of the grasp's approach axis (+z of the grasp frame,
+the way from the wrist through the palm to the fingertips), normalised. For an approach within
+``vertical_approach_deg`` of vertical (top-down grasps) that part is too short to mean anything,
+and ``d = +x``: away from the robot, which stands at the table's -x side.
+
+Criteria, in order: ``dropped`` (the pads no longer hold it at the end), ``collision`` (any
+gripper geometry touched the table), ``slipped`` (horizontal tracking error between object and
+hand above ``max_tracking_error_m`` at any tick), ``toppled`` (tilt above ``max_tilt_deg``),
+``lifted_off`` (its lowest point within ``table_contact_tolerance_m`` of the table in fewer
+than ``min_table_contact_fraction`` of the sliding ticks; a held object chatters by tenths of a
+millimetre as it slides, so contact is read as height, not as an instantaneous contact), ``ok``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from graspsim.scene.hand_world import TrialWorld
+from graspsim.sim.actions.base import (
+    ActionResult,
+    TickCallback,
+    horizontal_direction,
+    lowest_point_height,
+    roll_out,
+    rounded,
+    start_from_lift,
+    travel_time,
+)
+from graspsim.sim.judge import Verdict
+from graspsim.sim.trial import LiftResult
+
+AWAY_FROM_ROBOT = np.array([1.0, 0.0, 0.0])
+
+
+def slide_direction(
+    world: TrialWorld, lift: LiftResult, sign: float, min_norm: float
+) -> np.ndarray:
+    assert lift.grasp_world is not None
+    return sign * horizontal_direction(lift.grasp_world[:3, 2], AWAY_FROM_ROBOT, min_norm)
+
+
+def run_slide(
+    world: TrialWorld, lift: LiftResult, sign: float, on_tick: TickCallback | None = None
+) -> ActionResult:
+    """``sign = +1`` pushes, ``-1`` pulls."""
+    settings = world.config.actions
+    schedule = start_from_lift(world, lift)
+    min_norm = float(np.sin(np.radians(settings.vertical_approach_deg)))
+    direction = slide_direction(world, lift, sign, min_norm)
+    descend = lowest_point_height(world) + settings.slide_press_m
+    schedule.move(np.array([0, 0, -descend, 0, 0, 0]), travel_time(descend, 0.2))
+    schedule.hold(settings.settle_s)
+    slide_start = len(schedule)
+    move = np.zeros(6)
+    move[:3] = direction * settings.slide_distance_m
+    schedule.move(move, settings.slide_duration_s)
+    schedule.hold(settings.settle_s)
+    trace = roll_out(world, schedule, on_tick)
+
+    first = slide_start - 1  # the trace row after the tick before the slide
+    objects = np.asarray(trace.object_position)[first:]
+    hands = np.asarray(trace.grasp_position)[first:]
+    error = np.linalg.norm(((objects - objects[0]) - (hands - hands[0]))[:, :2], axis=1)
+    on_table = np.asarray(trace.object_on_table)[first:]
+    table_hits = int(np.max(trace.gripper_table))
+    metrics = {
+        "direction": [rounded(v, 4) for v in direction],
+        "object_travel_m": rounded(float(np.linalg.norm((objects[-1] - objects[0])[:2]))),
+        "tracking_error_m": rounded(float(error.max())),
+        "tilt_deg": rounded(float(trace.tilt_deg()[first:].max()), 2),
+        "table_contact_fraction": rounded(float(on_table.mean()), 3),
+        "gripper_table_contacts": table_hits,
+    }
+    if not trace.held[-1]:
+        return ActionResult(Verdict(False, "dropped"), metrics)
+    if table_hits > 0:
+        return ActionResult(Verdict(False, "collision"), metrics)
+    if metrics["tracking_error_m"] > settings.max_tracking_error_m:
+        return ActionResult(Verdict(False, "slipped"), metrics)
+    if metrics["tilt_deg"] > settings.max_tilt_deg:
+        return ActionResult(Verdict(False, "toppled"), metrics)
+    if metrics["table_contact_fraction"] < settings.min_table_contact_fraction:
+        return ActionResult(Verdict(False, "lifted_off"), metrics)
+    return ActionResult(Verdict(True, "ok"), metrics)
+
+
+def run_push(world: TrialWorld, lift: LiftResult, on_tick: TickCallback | None = None):
+    return run_slide(world, lift, +1.0, on_tick)
+
+
+def run_pull(world: TrialWorld, lift: LiftResult, on_tick: TickCallback | None = None):
+    return run_slide(world, lift, -1.0, on_tick)
