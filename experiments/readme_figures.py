@@ -1,4 +1,4 @@
-"""Figures of the README: the kitchen library sheet and frame strips of a held and a failed lift.
+"""Figures of the README: the kitchen library sheet and frame strips of lifts and pours.
 
     python experiments/readme_figures.py            # writes docs/*.png
 
@@ -48,25 +48,27 @@ def library_sheet(path: Path) -> None:
     plt.close(figure)
 
 
-def lift_strip(path: Path, object_name: str, pose: list[float], title: str) -> None:
-    """Four frames of a lift rollout (approach, closed, lifted, after the tugs)."""
+def rollout_strip(path: Path, object_name: str, pose: list[float], action: str, title: str) -> None:
+    """Four frames of a rollout: the lift alone, or (for an action) the action after the lift."""
     import imageio.v2 as imageio
 
     video = path.with_suffix(".mp4")
-    result = label_grasp(object_name, pose, video=video)
+    result = label_grasp(object_name, pose, action, video=video)
     reader = imageio.get_reader(video)
     fps = reader.get_meta_data()["fps"]
     frames = [frame for frame in reader]
     video.unlink()
-    picks = np.linspace(0, len(frames) - 1, 4).astype(int)
-    lift = result["results"]["lift"]
+    lift_frames = int(result["results"]["lift"]["metrics"]["simulated_steps"] * 0.002 * fps)
+    first = 0 if action == "lift" else min(lift_frames, len(frames) - 1)
+    picks = np.linspace(first, len(frames) - 1, 4).astype(int)
+    outcome = result["results"][action]
     figure, axes = plt.subplots(1, 4, figsize=(12, 2.6), dpi=90)
     for axis, index in zip(axes, picks, strict=True):
         axis.imshow(frames[index])
         axis.axis("off")
         axis.set_title(f"t = {index / fps:.1f} s", fontsize=9)
-    verdict = "valid" if lift["valid"] else f"invalid ({lift['reason']})"
-    figure.suptitle(f"{title}: lift {verdict}", fontsize=11)
+    verdict = "valid" if outcome["valid"] else f"invalid ({outcome['reason']})"
+    figure.suptitle(f"{title}: {action} {verdict}", fontsize=11)
     figure.tight_layout()
     figure.savefig(path)
     plt.close(figure)
@@ -75,11 +77,17 @@ def lift_strip(path: Path, object_name: str, pose: list[float], title: str) -> N
 def main() -> None:
     DOCS.mkdir(exist_ok=True)
     library_sheet(DOCS / "library.png")
-    lift_strip(DOCS / "lift_valid.png", "coke_can", [0, 0, 0.06, 0.5, 0.5, 0.5, 0.5],
-               "coke_can, side grasp at mid height")  # fmt: skip
-    lift_strip(DOCS / "lift_invalid.png", "bowl_salad",
-               [0.0332, -0.1013, 0.0724, 0.764, -0.5062, -0.2772, 0.2887],
-               "bowl_salad (714 g), pinched at its rim")  # fmt: skip
+    side = [0, 0, 0.06, 0.5, 0.5, 0.5, 0.5]
+    top = [0, 0, 0.092, 1.0, 0.0, 0.0, 0.0]  # approach -z, fingers across the lid
+    rollout_strip(DOCS / "lift_valid.png", "coke_can", side, "lift",
+                  "coke_can, side grasp at mid height")  # fmt: skip
+    rollout_strip(DOCS / "lift_invalid.png", "bowl_salad",
+                  [0.0332, -0.1013, 0.0724, 0.764, -0.5062, -0.2772, 0.2887], "lift",
+                  "bowl_salad (714 g), pinched at its rim")  # fmt: skip
+    rollout_strip(DOCS / "pour_valid.png", "coke_can", side, "pour",
+                  "coke_can held around its body")  # fmt: skip
+    rollout_strip(DOCS / "pour_invalid.png", "coke_can", top, "pour",
+                  "coke_can held from the top, fingers across the lid")  # fmt: skip
     print(f"wrote figures to {DOCS}")
 
 

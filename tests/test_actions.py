@@ -1,14 +1,19 @@
-"""Action rollouts from the lifted snapshot: hand-placed grasps with the labels a person expects.
+"""The sanity suite: hand-placed canonical grasps and the labels a person expects.
 
-These are the cases of the sanity suite that hold today; see the README for the ones still open.
+Every label here is read off a physical rollout from the lifted snapshot; nothing is asserted
+about a rollout that did not run. The frying pan held by its long handle is not here: see the
+README (the 742 g pan turns in a pinch of two 16 N pads, so its lift fails).
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from graspsim.config import DEFAULT
 from graspsim.errors import InputError
 from graspsim.sampling.antipodal import frame_from_axes
 from graspsim.sim.label import label_grasp, parse_actions
@@ -19,57 +24,95 @@ def _pose(position, closing, approach) -> np.ndarray:
     return np.concatenate([position, Rotation.from_matrix(rotation).as_quat()])
 
 
-CAN_SIDE = _pose([0, 0, 0.06], [0, 1, 0], [1, 0, 0])
-CAN_TOP = _pose([0, 0, 0.092], [1, 0, 0], [0, 0, -1])  # fingers across the lid
+# (object, grasp, expected labels)
+SANITY = {
+    "can around its body from the side": (
+        "coke_can", _pose([0, 0, 0.06], [0, 1, 0], [1, 0, 0]),
+        {"lift": True, "pour": True, "clean": True, "serve": True, "push": True, "pull": True},
+    ),
+    "can from the top, fingers across the lid": (
+        "coke_can", _pose([0, 0, 0.092], [1, 0, 0], [0, 0, -1]),
+        {"lift": True, "pour": "blocked_opening", "clean": True},
+    ),
+    "mug around its body": (
+        "mug_classic", _pose([-0.017, 0, 0.045], [0, 1, 0], [1, 0, 0]),
+        {"lift": True, "pour": True},
+    ),
+    "mug by its handle": (
+        "mug_classic", _pose([0.045, 0, 0.05], [0, 1, 0], [-1, 0, 0]),
+        {"lift": True, "pour": True},
+    ),
+    "mug from the top across its rim": (
+        "mug_classic", _pose([-0.017, 0, 0.065], [0, 1, 0], [0, 0, -1]),
+        {"lift": True, "pour": "blocked_opening"},
+    ),
+    "glass around its body": (
+        "glass_tumbler", _pose([0, 0, 0.05], [0, 1, 0], [1, 0, 0]),
+        {"lift": True, "pour": True, "clean": True},
+    ),
+    "plate at its rim": (
+        "plate_dinner", _pose([0.13, 0, 0.01], [1, 0, 0], [0, 0, -1]),
+        {"pour": "no_opening"},
+    ),
+}  # fmt: skip
 
 
-def _labels(name, pose, actions="all"):
-    result = label_grasp(name, pose, actions)["results"]
+def _labels(name, pose, actions, config=DEFAULT):
+    result = label_grasp(name, pose, ",".join(actions), config=config)["results"]
     return {action: (entry["valid"], entry["reason"]) for action, entry in result.items()}
 
 
-def test_all_means_lift_and_the_five_actions():
+def _check(labels, expected):
+    for action, want in expected.items():
+        valid, reason = labels[action]
+        if want is True:
+            assert valid, f"{action}: {reason}"
+        else:
+            assert (valid, reason) == (False, want), f"{action}: {reason}"
+
+
+def test_all_means_the_five_actions():
     assert parse_actions("all") == ["clean", "serve", "pour", "push", "pull"]
     with pytest.raises(InputError):
         parse_actions("juggle")
 
 
 @pytest.mark.slow
-def test_can_from_the_top_across_the_lid_cannot_pour():
-    """The paper's Fig. 1b: the hand over the lid blocks the mouth."""
-    labels = _labels("coke_can", CAN_TOP, "pour")
-    assert labels["lift"] == (True, "ok")
-    assert labels["pour"] == (False, "blocked_opening")
+@pytest.mark.parametrize("case", list(SANITY))
+def test_sanity_suite(case):
+    name, pose, expected = SANITY[case]
+    actions = [a for a in expected if a != "lift"]
+    _check(_labels(name, pose, actions), expected)
 
 
 @pytest.mark.slow
-def test_can_from_the_side_can_be_thrown_in_the_bin_and_served():
-    labels = _labels("coke_can", CAN_SIDE, "clean,serve")
-    assert labels["clean"] == (True, "ok")
-    assert labels["serve"] == (True, "ok")
-
-
-@pytest.mark.slow
-def test_glass_held_around_its_body_pours():
-    labels = _labels("glass_tumbler", _pose([0, 0, 0.05], [0, 1, 0], [1, 0, 0]), "pour")
-    assert labels["pour"] == (True, "ok")
-
-
-@pytest.mark.slow
-def test_mug_held_from_the_top_across_its_rim_does_not_pour():
-    labels = _labels("mug_classic", _pose([-0.017, 0, 0.065], [0, 1, 0], [0, 0, -1]), "pour")
-    assert labels["lift"] == (True, "ok")
-    assert labels["pour"] == (False, "blocked_opening")
-
-
-def test_plate_is_never_valid_for_pour():
-    labels = _labels("plate_dinner", _pose([0.13, 0, 0.01], [1, 0, 0], [0, 0, -1]), "pour")
-    assert labels["pour"] == (False, "no_opening")
+@pytest.mark.parametrize(
+    "case", ["can around its body from the side", "can from the top, fingers across the lid",
+             "mug around its body", "mug from the top across its rim"],
+)  # fmt: skip
+def test_labels_do_not_change_when_the_particle_count_doubles(case):
+    name, pose, expected = SANITY[case]
+    doubled = dataclasses.replace(
+        DEFAULT, contents=dataclasses.replace(DEFAULT.contents, count=2 * DEFAULT.contents.count)
+    )
+    actions = ["pour", "serve"]
+    assert _labels(name, pose, actions, doubled) == _labels(name, pose, actions)
 
 
 def test_failed_lift_fails_every_action_without_simulating_it():
-    beside = CAN_SIDE + [0, 0.10, 0, 0, 0, 0, 0]
+    beside = _pose([0, 0.10, 0.06], [0, 1, 0], [1, 0, 0])
     result = label_grasp("coke_can", beside, "all")["results"]
     assert not result["lift"]["valid"]
     for action in ("clean", "serve", "pour", "push", "pull"):
         assert result[action] == {"valid": False, "reason": "lift_failed", "metrics": {}}
+
+
+def test_action_results_carry_their_metrics():
+    result = label_grasp("coke_can", SANITY["can around its body from the side"][1], "all")
+    results = result["results"]
+    assert set(results) == {"lift", "clean", "serve", "pour", "push", "pull"}
+    assert results["pour"]["metrics"]["particles"] == DEFAULT.contents.count
+    assert results["pour"]["metrics"]["tilt_deg"] >= 100
+    assert "tracking_error_m" in results["push"]["metrics"]
+    assert "particles_spilled" in results["serve"]["metrics"]
+    assert results["clean"]["metrics"]["in_bin"] is True

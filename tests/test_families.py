@@ -128,15 +128,20 @@ def test_densities_and_masses_are_plausible(built) -> None:
     assert all(pan.mesh.volume * pan.density_kg_m3 < 1.5 for pan in pans)
 
 
-def test_pan_has_a_long_horizontal_handle_along_plus_x(built) -> None:
+def test_pan_has_a_long_rising_handle_along_plus_x(built) -> None:
     pan = built["pan_frying"]
     rim = pan.opening
+    rise = np.radians(families.family_defaults("pan")["handle_rise_deg"])
     reach = pan.mesh.bounds[1][0] - (rim.center_m[0] + rim.outer_radius_m)
-    assert reach == pytest.approx(0.2, abs=1e-3)
+    assert reach == pytest.approx(0.2 * np.cos(rise), abs=0.006)
     handle = pan.mesh.vertices[
         pan.mesh.vertices[:, 0] > rim.center_m[0] + rim.outer_radius_m + 0.01
     ]
-    assert np.ptp(handle[:, 2]) < 0.025  # a horizontal rod, 22 mm thick
+    near, far = (
+        handle[handle[:, 0] < np.percentile(handle[:, 0], 10)],
+        handle[handle[:, 0] > np.percentile(handle[:, 0], 90)],
+    )
+    assert far[:, 2].mean() - near[:, 2].mean() > 0.1 * np.sin(rise)  # it rises outwards
     assert handle[:, 2].min() > 0.01
 
 

@@ -8,7 +8,9 @@ shared, noisy machine where absolute rates are not:
 - ``raw_steps_per_s``: the same model stepped by bare ``mj_step(nstep=k)`` calls over the very
   control sequences the trials used (from the same start states), with no checks at all;
 - ``overhead_ratio = trial_steps_per_s / raw_steps_per_s`` (1.0 = the trial is physics-bound);
-- ``labelled_grasps_per_s``: grasps labelled for lift and all five actions (up to 5 grasps).
+- ``labelled_grasps_per_s``: grasps labelled for lift and all five actions (up to 5 grasps,
+  with early termination and branching from the lifted snapshot), and ``labelled_ratio``, the
+  physics steps per second of that labelling against ``raw_steps_per_s``.
 """
 
 from __future__ import annotations
@@ -69,9 +71,13 @@ def run_bench(
     # Fully labelled grasps: lift + the five actions, each branching from the lifted snapshot.
     labelled = grasps.poses[: max(1, min(5, len(grasps)))]
     start = time.perf_counter()
-    for pose in labelled:
-        label_grasp(record, pose, "all", world=world, config=config)
+    labels = [label_grasp(record, pose, "all", world=world, config=config) for pose in labelled]
     label_time = time.perf_counter() - start
+    label_steps = sum(
+        entry["metrics"].get("simulated_steps", 0)
+        for result in labels
+        for entry in result["results"].values()
+    )
 
     trial_rate = trial_steps / trial_time
     raw_rate = raw_steps / raw_time if raw_time > 0 else float("nan")
@@ -86,6 +92,8 @@ def run_bench(
         "overhead_ratio": round(trial_rate / raw_rate, 3),
         "mean_steps_per_trial": round(trial_steps / max(len(results), 1)),
         "labelled_grasps_per_s": round(len(labelled) / label_time, 3),
+        "labelled_steps_per_s": round(label_steps / label_time),
+        "labelled_ratio": round(label_steps / label_time / raw_rate, 3),
         "particles": world.n_particles,
         "timestep_s": world.model.opt.timestep,
     }

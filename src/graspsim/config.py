@@ -114,19 +114,20 @@ class ActionConfig:
     """Scripted action rollouts and their physical criteria (see :mod:`graspsim.sim.actions`)."""
 
     # pour
-    pour_tilt_deg: float = 110.0
+    pour_tilt_deg: float = 180.0  # tipped right over: see sim/actions/pour.py
     pour_tilt_duration_s: float = 1.0
     pour_pause_s: float = 1.0
-    pour_height_above_rim_m: float = 0.04
+    pour_height_above_rim_m: float = 0.02
     pour_min_fraction: float = 0.25  # of the particles must land in the glass
     clearance_margin_m: float = 0.01
     clearance_height_m: float = 0.10
     # push / pull
     slide_distance_m: float = 0.15
     slide_duration_s: float = 1.5
-    slide_press_m: float = 0.001
+    slide_press_m: float = 0.0  # set down to touching: the weight alone presses on the table
     vertical_approach_deg: float = 30.0  # approaches this close to vertical push along +x
     max_tracking_error_m: float = 0.02
+    min_travel_fraction: float = 0.8
     max_tilt_deg: float = 15.0
     min_table_contact_fraction: float = 0.9
     table_contact_tolerance_m: float = 0.002  # lowest point this close to the table: touching

@@ -153,6 +153,7 @@ _DEFAULTS: dict[str, dict[str, float]] = {
         "handle_length": 0.200,
         "handle_radius": 0.011,
         "handle_drop": 0.006,
+        "handle_rise_deg": 15.0,
     },
     "pot": {
         "radius": 0.090,
@@ -403,8 +404,9 @@ def make_pan(params: Mapping[str, float], rng: np.random.Generator) -> Generated
     Parameters (metres, defaults): ``top_radius`` 0.120 and ``bottom_radius`` 0.105 (outer),
     ``height`` 0.045, ``wall`` 0.003, ``base`` 0.003, ``handle_length`` 0.200 (from the rim's
     outer edge to the rod's end), ``handle_radius`` 0.011, ``handle_drop`` 0.006 (rod top below
-    the rim), ``jitter`` 0. The rod is horizontal. Opening (a pan holds contents): the rim, as
-    for :func:`make_cup`.
+    the rim where it leaves the pan), ``handle_rise_deg`` 15 (the handle rises from the rim, as
+    real ones do; its tip stands ~8 cm above the table), ``jitter`` 0. Opening (a pan holds
+    contents): the rim, as for :func:`make_cup`.
     """
     return _make("pan", params, rng, _build_pan)
 
@@ -416,11 +418,20 @@ def _build_pan(p: dict[str, float]) -> GeneratedObject:
     z_rod = height - p["handle_drop"] - rod_r
     if z_rod - rod_r < p["base"]:
         raise InputError("pan handle does not fit below the rim")
-    end = p["top_radius"] + p["handle_length"]
-    rod = trimesh.creation.cylinder(
-        rod_r, segment=[(0.0, 0.0, z_rod), (end, 0.0, z_rod)], sections=24
+    # Horizontal out to the rim, then rising like a real pan's handle, with a ball at the bend.
+    rise = math.radians(p["handle_rise_deg"])
+    bend = (p["top_radius"], 0.0, z_rod)
+    tip = (
+        bend[0] + p["handle_length"] * math.cos(rise),
+        0.0,
+        z_rod + p["handle_length"] * math.sin(rise),
     )
-    mesh = _attach(_revolve(profile), [rod], _mid_wall_solid(outer, p["wall"], p["base"]))
+    root = trimesh.creation.cylinder(rod_r, segment=[(0.0, 0.0, z_rod), bend], sections=24)
+    arm = trimesh.creation.cylinder(rod_r, segment=[bend, tip], sections=24)
+    knee = trimesh.creation.icosphere(subdivisions=2, radius=rod_r)
+    knee.apply_translation(bend)
+    handle = trimesh.boolean.union([root, arm, knee], engine="manifold")
+    mesh = _attach(_revolve(profile), [handle], _mid_wall_solid(outer, p["wall"], p["base"]))
     opening = Opening((0.0, 0.0, height), _UP, inner_top, p["top_radius"])
     return _finish("pan", mesh, opening, p)
 

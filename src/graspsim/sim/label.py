@@ -94,6 +94,8 @@ def label_grasp(
                 results[name] = {"valid": False, "reason": "lift_failed", "metrics": {}}
                 continue
             results[name] = ROLLOUTS[name](world, lift, on_tick).to_dict()
+            elapsed = world.data.time - lift.lifted_time_s
+            results[name]["metrics"]["simulated_steps"] = round(elapsed / world.model.opt.timestep)
         if recorder is not None:
             if not recorder.frames:  # judged before any physics (collision): show the pose
                 world.place_gripper(lift.grasp_world)

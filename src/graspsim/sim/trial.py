@@ -33,6 +33,7 @@ class LiftResult:
     metrics: dict[str, Any]
     lifted_state: np.ndarray | None = None
     lifted_mount_target: np.ndarray | None = None
+    lifted_time_s: float = 0.0
     grasp_world: np.ndarray | None = None
     schedule: Schedule | None = field(default=None, repr=False)
 
@@ -164,6 +165,7 @@ def run_lift(
         metrics,
         lifted_state=lifted,
         lifted_mount_target=mount_targets[-1].copy() if verdict.valid else None,
+        lifted_time_s=float(d.time),
         grasp_world=grasp_world,
         schedule=schedule,
     )

@@ -1,12 +1,12 @@
 """``pour``: carry the object over the target glass and tilt it past 100 degrees.
 
 Motion (world frame, from the lifted snapshot): rise until the object's lowest point clears the
-glass rim; travel, turning an off-centre opening (a can's mouth) towards +y about the vertical,
-to the spot from which, once tilted by ``pour_tilt_deg`` about world x (the top turning towards
-the glass at +y), the opening's centre sits ``pour_height_above_rim_m`` above the glass's
-centre; tilt there over ``pour_tilt_duration_s``; hold ``pour_pause_s``.
+glass rim; travel, turning about the vertical so that the tilt axis, horizontal and across the
+fingers' closing axis (:func:`pour_turn`), lies along world x, to the spot from which, once
+tilted by ``pour_tilt_deg`` about world x, the opening's centre sits ``pour_height_above_rim_m``
+above the glass's centre; tilt there over ``pour_tilt_duration_s``; hold ``pour_pause_s``.
 
-With ``R = R_x(-tilt) R_z(yaw)``, ``g`` the grasp point and ``o`` the opening centre before the
+With ``R = R_x(-+tilt) R_z(yaw)``, ``g`` the grasp point and ``o`` the opening centre before the
 turn, the grasp point must end at ``g* = p* - R (o - g)`` for the opening to end at ``p*``.
 
 Criteria, in order:
@@ -98,18 +98,30 @@ def particles_in_glass(positions: np.ndarray) -> np.ndarray:
     return (radial <= inner_radius) & (height >= 0) & (height <= rim_height)
 
 
-def mouth_yaw(world: TrialWorld, opening: np.ndarray, min_offset_m: float = 0.002) -> float:
-    """Yaw (rad, about world z) turning the opening's offset from the object's axis to +y.
+def pour_turn(world: TrialWorld, opening: np.ndarray) -> tuple[float, float]:
+    """``(yaw, sign)``: the turn about the vertical, then the tilt direction about world x.
 
-    A person turns a can so that its mouth, by the rim, faces the glass before tilting; a
-    centred opening needs no turn.
+    The tilt axis is horizontal. For an opening well off the object's centre of mass (a can's
+    mouth by its rim: offset above half the opening radius) it is across that offset, so the
+    mouth goes down first. Otherwise it is across the fingers' closing axis ``c`` (along
+    ``c x z``): tilting a heavy mug about the closing axis itself would leave its weight to the
+    pads' torsional friction, and it would turn in the grip. ``yaw`` brings the tilt axis onto
+    world x; the top then tilts towards ``sign * y``.
     """
-    transform = world.object_pose_world()
-    offset = (opening - transform[:3, 3])[:2]  # from the axis through the object-frame origin
-    if np.linalg.norm(offset) < min_offset_m:
-        return 0.0
-    yaw = np.pi / 2 - np.arctan2(offset[1], offset[0])
-    return float(np.arctan2(np.sin(yaw), np.cos(yaw)))
+    assert world.record.opening is not None
+    offset = opening - world.data.xipos[world.object_body]
+    offset[2] = 0.0
+    if np.linalg.norm(offset) > 0.5 * world.record.opening.inner_radius_m:
+        axis = np.cross(offset, [0.0, 0.0, 1.0])
+    else:
+        closing = world.data.site_xmat[world.grasp_site].reshape(3, 3)[:, 0]
+        axis = np.cross(closing, [0.0, 0.0, 1.0])
+        if np.linalg.norm(axis) < 0.3:  # closing nearly vertical: any horizontal axis will do
+            axis = np.array([1.0, 0.0, 0.0])
+    yaw = -float(np.arctan2(axis[1], axis[0]))  # turns ``axis`` onto +x
+    turned = Rotation.from_euler("z", yaw).apply(offset)
+    sign = -1.0 if turned[1] < -1e-3 else 1.0
+    return yaw, sign
 
 
 def run_pour(
@@ -124,10 +136,9 @@ def run_pour(
     grasp = world.data.site_xpos[world.grasp_site].copy()
     opening, _ = opening_world(world)
 
-    yaw = mouth_yaw(world, opening)
-    turn = Rotation.from_euler("x", -settings.pour_tilt_deg, degrees=True) * Rotation.from_euler(
-        "z", yaw
-    )
+    yaw, sign = pour_turn(world, opening)
+    tilt = -sign * np.radians(settings.pour_tilt_deg)
+    turn = Rotation.from_euler("x", tilt) * Rotation.from_euler("z", yaw)
     _, rim_height = target_glass()
     target_opening = TARGET_GLASS_CENTER + [0, 0, rim_height + settings.pour_height_above_rim_m]
     grasp_end = target_opening - turn.apply(opening - grasp)
@@ -142,7 +153,7 @@ def run_pour(
     schedule.move(travel, travel_time(float(np.linalg.norm(travel[:2])), speed))
     tilt_move = np.zeros(6)
     tilt_move[2] = grasp_end[2] - (grasp[2] + rise)
-    tilt_move[3] = np.radians(-settings.pour_tilt_deg)
+    tilt_move[3] = tilt
     schedule.move(tilt_move, settings.pour_tilt_duration_s)
     schedule.hold(settings.pour_pause_s)
     trace = roll_out(world, schedule, on_tick)

@@ -15,7 +15,9 @@ gripper geometry touched the table), ``slipped`` (horizontal tracking error betw
 hand above ``max_tracking_error_m`` at any tick), ``toppled`` (tilt above ``max_tilt_deg``),
 ``lifted_off`` (its lowest point within ``table_contact_tolerance_m`` of the table in fewer
 than ``min_table_contact_fraction`` of the sliding ticks; a held object chatters by tenths of a
-millimetre as it slides, so contact is read as height, not as an instantaneous contact), ``ok``.
+millimetre as it slides, so contact is read as height, not as an instantaneous contact),
+``collision`` (something stopped the motion: the object travelled less than
+``min_travel_fraction`` of the distance, e.g. the hand ran into the bin), ``ok``.
 """
 
 from __future__ import annotations
@@ -88,6 +90,8 @@ def run_slide(
         return ActionResult(Verdict(False, "toppled"), metrics)
     if metrics["table_contact_fraction"] < settings.min_table_contact_fraction:
         return ActionResult(Verdict(False, "lifted_off"), metrics)
+    if metrics["object_travel_m"] < settings.min_travel_fraction * settings.slide_distance_m:
+        return ActionResult(Verdict(False, "collision"), metrics)  # something stopped the hand
     return ActionResult(Verdict(True, "ok"), metrics)
 
 
