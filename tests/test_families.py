@@ -137,11 +137,9 @@ def test_pan_has_a_long_rising_handle_along_plus_x(built) -> None:
     handle = pan.mesh.vertices[
         pan.mesh.vertices[:, 0] > rim.center_m[0] + rim.outer_radius_m + 0.01
     ]
-    near, far = (
-        handle[handle[:, 0] < np.percentile(handle[:, 0], 10)],
-        handle[handle[:, 0] > np.percentile(handle[:, 0], 90)],
-    )
-    assert far[:, 2].mean() - near[:, 2].mean() > 0.1 * np.sin(rise)  # it rises outwards
+    # The rod leaves the pan just under the rim and its tip stands L sin(rise) higher.
+    rod_top_at_rim = rim.center_m[2] - families.family_defaults("pan")["handle_drop"]
+    assert handle[:, 2].max() - rod_top_at_rim == pytest.approx(0.2 * np.sin(rise), abs=0.006)
     assert handle[:, 2].min() > 0.01
 
 
