@@ -177,8 +177,13 @@ def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
     return index
 
 
-def set_floating_gripper_pose(model: mujoco.MjModel, pose7_world: np.ndarray) -> None:
+def set_floating_gripper_pose(
+    model: mujoco.MjModel, pose7_world: np.ndarray, prefix: str = ""
+) -> None:
     """Put the floating gripper's grasp frame at ``pose7_world`` (x y z qx qy qz qw, world).
+
+    ``prefix`` is the namescope the floating gripper was attached under (``""`` when it is the
+    model itself).
 
     Writes ``body_pos[mount]`` (the position) and ``body_quat[hand]`` (the orientation, wxyz);
     one compiled model thus serves many grasps. The pose is where the grasp site is with the
@@ -188,8 +193,9 @@ def set_floating_gripper_pose(model: mujoco.MjModel, pose7_world: np.ndarray) ->
     constraint acts on those dofs (they have no limits).
     """
     pose = normalize_pose7(pose7_world)
-    model.body_pos[_id(model, mujoco.mjtObj.mjOBJ_BODY, MOUNT_BODY)] = pose[:3]
-    model.body_quat[_id(model, mujoco.mjtObj.mjOBJ_BODY, HAND_BODY)] = quat_xyzw_to_wxyz(pose[3:])
+    model.body_pos[_id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + MOUNT_BODY)] = pose[:3]
+    hand = _id(model, mujoco.mjtObj.mjOBJ_BODY, prefix + HAND_BODY)
+    model.body_quat[hand] = quat_xyzw_to_wxyz(pose[3:])
 
 
 def actuator_ids(model: mujoco.MjModel, names: tuple[str, ...], prefix: str = "") -> list[int]:

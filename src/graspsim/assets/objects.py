@@ -74,6 +74,11 @@ class ObjectRecord:
         return trimesh.load(self.mesh_path, force="mesh")
 
     @cached_property
+    def outline_vertices(self) -> np.ndarray:
+        """Vertices of the mesh's convex hull: the extreme points in any direction, fewer."""
+        return np.asarray(self.mesh.convex_hull.vertices)
+
+    @cached_property
     def hulls(self) -> list[np.ndarray]:
         return decomposition.load_hulls(self.hulls_path)
 

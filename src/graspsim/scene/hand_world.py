@@ -16,7 +16,7 @@ from graspsim.assets import gripper as gripper_model
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import DEFAULT, Config
 from graspsim.errors import ModelError
-from graspsim.frames import pose7_to_matrix, quat_wxyz_to_xyzw, quat_xyzw_to_wxyz
+from graspsim.frames import matrix_to_pose7, pose7_to_matrix, quat_wxyz_to_xyzw
 from graspsim.scene.kitchen import OBJECT_SPOT, add_object, compile_model, kitchen_arena
 
 HAND = "floating_gripper/"
@@ -158,11 +158,7 @@ class TrialWorld:
 
     def place_gripper(self, grasp_world: np.ndarray) -> None:
         """Put the grasp frame (4x4, world) at the mount: joint offsets then move from there."""
-        from scipy.spatial.transform import Rotation
-
-        self.model.body_pos[self.mount_body] = grasp_world[:3, 3]
-        quat = Rotation.from_matrix(grasp_world[:3, :3]).as_quat()
-        self.model.body_quat[self.hand_body] = quat_xyzw_to_wxyz(quat)
+        gripper_model.set_floating_gripper_pose(self.model, matrix_to_pose7(grasp_world), HAND)
 
     # ------------------------------------------------------------------ contacts
 
@@ -258,4 +254,4 @@ def object_to_world(world: TrialWorld, pose7_object: np.ndarray) -> np.ndarray:
     return world.start_object_pose_world() @ pose7_to_matrix(pose7_object)
 
 
-__all__ = ["TrialWorld", "object_to_world", "quat_xyzw_to_wxyz"]
+__all__ = ["TrialWorld", "object_to_world"]

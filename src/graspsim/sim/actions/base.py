@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from graspsim.assets.gripper import CLOSED_CTRL
+from graspsim.scene import TABLE_TOP_Z
 from graspsim.scene.hand_world import TrialWorld
 from graspsim.sim.judge import Verdict
 from graspsim.sim.schedule import Schedule
@@ -99,12 +100,13 @@ def roll_out(world: TrialWorld, schedule: Schedule, on_tick: TickCallback | None
 
 
 def lowest_point_height(world: TrialWorld) -> float:
-    """Height of the object's lowest mesh vertex above the table top, in the current state."""
-    from graspsim.scene import TABLE_TOP_Z
+    """Height of the object's lowest point above the table top, in the current state.
 
+    The lowest point of a mesh is a vertex of its convex hull, so only those are transformed.
+    """
     transform = world.object_pose_world()
-    vertices = world.record.mesh.vertices @ transform[:3, :3].T + transform[:3, 3]
-    return float(vertices[:, 2].min() - TABLE_TOP_Z)
+    heights = world.record.outline_vertices @ transform[2, :3] + transform[2, 3]
+    return float(heights.min() - TABLE_TOP_Z)
 
 
 def horizontal_direction(vector: np.ndarray, fallback: np.ndarray, min_norm: float) -> np.ndarray:
