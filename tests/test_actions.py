@@ -36,10 +36,12 @@ SANITY = {
     ),
     "mug around its body": (
         "mug_classic", _pose([-0.017, 0, 0.045], [0, 1, 0], [1, 0, 0]),
-        {"lift": True, "pour": True},
+        {"lift": True, "pour": True, "push": True, "pull": True},
     ),
+    # From the handle's side, the handle between the fingers; the pads close on the body's
+    # flanks behind it. (A fingertip pinch on the 12 mm handle alone slips: see the README.)
     "mug by its handle": (
-        "mug_classic", _pose([0.045, 0, 0.05], [0, 1, 0], [-1, 0, 0]),
+        "mug_classic", _pose([0.04, 0, 0.055], [0, 1, 0], [-1, 0, 0]),
         {"lift": True, "pour": True},
     ),
     "mug from the top across its rim": (
@@ -48,7 +50,7 @@ SANITY = {
     ),
     "glass around its body": (
         "glass_tumbler", _pose([0, 0, 0.05], [0, 1, 0], [1, 0, 0]),
-        {"lift": True, "pour": True, "clean": True},
+        {"lift": True, "pour": True, "clean": True, "push": True, "pull": True},
     ),
     "plate at its rim": (
         "plate_dinner", _pose([0.13, 0, 0.01], [1, 0, 0], [0, 0, -1]),

@@ -22,6 +22,7 @@ class PhysicsConfig:
     solref: tuple[float, float] = (0.005, 1.0)
     solimp: tuple[float, float, float] = (0.95, 0.99, 0.001)
     condim: int = 4
+    table_friction: tuple[float, float, float] = (0.4, 0.005, 0.0001)
 
 
 @dataclass(frozen=True)

@@ -116,9 +116,12 @@ def kitchen_arena(config: Config = DEFAULT, *, with_props: bool = True) -> mjcf.
     world.add("light", name="key", pos=[0.6, -0.6, 2.2], dir=[-0.3, 0.3, -1], diffuse=[0.7] * 3)
     world.add("light", name="fill", pos=[-0.8, 0.5, 2.0], dir=[0.4, -0.2, -1], diffuse=[0.3] * 3)
     world.add("geom", name="floor", type="plane", size=[3, 3, 0.1], material="grid")
+    # The table's own friction decides its contacts (priority): ceramic or glass on varnished
+    # wood slides at mu ~0.4, where the rubber pads need 0.8 on everything they hold.
     world.add(
         "geom", name="table", type="box", size=list(TABLE_HALF_SIZE),
         pos=[0, 0, TABLE_TOP_Z - TABLE_HALF_SIZE[2]], rgba=[0.55, 0.4, 0.28, 1],
+        friction=list(physics.table_friction), priority=1,
     )  # fmt: skip
     for i, (dx, dy) in enumerate([(0.3, 0.3), (0.3, -0.3), (-0.3, 0.3), (-0.3, -0.3)]):
         height = TABLE_TOP_Z - 2 * TABLE_HALF_SIZE[2]
