@@ -126,7 +126,7 @@ def cmd_objects_build(args: argparse.Namespace) -> int:
         task = progress.add_task("building objects", total=total)
 
         def advance(name: str) -> None:
-            progress.update(task, advance=1, description=f"building {name}")
+            progress.update(task, advance=1, description=f"built {name}")
 
         written = build_builtin(
             names, out_dir=Path(args.out) if args.out else None, force=args.force,

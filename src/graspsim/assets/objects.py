@@ -237,8 +237,6 @@ def build_builtin(
         raise UnknownObjectError(f"no built-in spec named {', '.join(sorted(missing))}")
     written = []
     for spec in specs:
-        if on_progress:
-            on_progress(spec.name)
         generated = families.generate(spec)
         folder = out_dir / spec.name
         # The record is always rewritten (cheap); hulls are reused whenever the content key of
@@ -263,6 +261,8 @@ def build_builtin(
         if cache is not None:
             shutil.rmtree(cache, ignore_errors=True)
         written.append(folder)
+        if on_progress:
+            on_progress(spec.name)
     return written
 
 

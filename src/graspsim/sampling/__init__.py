@@ -63,10 +63,20 @@ def rng_for(seed: int, object_name: str, *stream: int) -> np.random.Generator:
     return np.random.default_rng([seed, zlib.crc32(object_name.encode()), *stream])
 
 
-def collision_free(world: TrialWorld, grasp_object: np.ndarray, config: Config) -> bool:
-    """True if the open gripper clears everything at the pose and along its last approach."""
+def collision_free(
+    world: TrialWorld,
+    grasp_object: np.ndarray,
+    config: Config,
+    object_world: np.ndarray | None = None,
+) -> bool:
+    """True if the open gripper clears everything at the pose and along its last approach.
+
+    ``object_world`` is ``T_world_object`` of the settled start state (computed if omitted).
+    """
     settings = config.sampler
-    grasp_world = world.start_object_pose_world() @ pose7_to_matrix(grasp_object)
+    if object_world is None:
+        object_world = world.start_object_pose_world()
+    grasp_world = object_world @ pose7_to_matrix(grasp_object)
     approach = grasp_world[:3, 2]
     for back in np.linspace(0.0, settings.approach_distance_m, settings.approach_checks):
         pose = grasp_world.copy()
@@ -94,11 +104,12 @@ def sample_grasps(
     generate = SAMPLERS[sampler]
     rng = rng_for(seed, record.name)
     mesh = record.mesh
+    object_world = world.start_object_pose_world()
     poses, widths = [], []
     for _ in range(MAX_ROUNDS):
         candidates, candidate_widths = generate(mesh, 2 * count, rng, config.sampler)
         for pose, width in zip(candidates, candidate_widths, strict=True):
-            if collision_free(world, pose, config):
+            if collision_free(world, pose, config, object_world):
                 poses.append(pose)
                 widths.append(width)
                 if len(poses) == count:
