@@ -13,8 +13,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from graspsim.assets.families import BUILTIN_OBJECTS
+from graspsim.assets.objects import get_object
 from graspsim.config import DEFAULT
 from graspsim.errors import InputError
+from graspsim.sampling import sample_grasps
 from graspsim.sampling.antipodal import frame_from_axes
 from graspsim.sim.label import label_grasp, parse_actions
 
@@ -118,3 +121,18 @@ def test_action_results_carry_their_metrics():
     assert "tracking_error_m" in results["push"]["metrics"]
     assert "particles_spilled" in results["serve"]["metrics"]
     assert results["clean"]["metrics"]["in_bin"] is True
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", [spec.name for spec in BUILTIN_OBJECTS])
+def test_every_library_object_gets_a_label_for_every_action(name):
+    """`graspsim trial --action all` labels any object: a sampled grasp, or, where none is
+    collision-free (a plate flat on the table), a pose over its middle."""
+    record = get_object(name)
+    grasps = sample_grasps(record, 1, seed=0)
+    pose = grasps.poses[0] if len(grasps) else [0, 0, 0.05, 1.0, 0.0, 0.0, 0.0]
+    results = label_grasp(record, pose, "all")["results"]
+    assert set(results) == {"lift", "clean", "serve", "pour", "push", "pull"}
+    for action, entry in results.items():
+        assert isinstance(entry["valid"], bool) and entry["reason"], action
+        assert entry["valid"] == (entry["reason"] == "ok"), action
