@@ -1,7 +1,7 @@
 """``graspsim bench``: throughput of the lift trial against raw ``mj_step`` of the same scene.
 
-Every figure is measured in one run on one compiled model, so the ratio is meaningful on a
-shared, noisy machine where absolute rates are not:
+Every figure is measured in one run on one compiled model, each trial and its raw replay back to
+back, so the ratio is meaningful on a shared, noisy machine where absolute rates are not:
 
 - ``trials_per_s``: lift trials per second of wall time (full trial code: checks, early stops);
 - ``trial_steps_per_s``: physics steps those trials simulated, per second;
@@ -9,8 +9,9 @@ shared, noisy machine where absolute rates are not:
   control sequences the trials used (from the same start states), with no checks at all;
 - ``overhead_ratio = trial_steps_per_s / raw_steps_per_s`` (1.0 = the trial is physics-bound);
 - ``labelled_grasps_per_s``: grasps labelled for lift and all five actions (up to 5 grasps,
-  with early termination and branching from the lifted snapshot), and ``labelled_ratio``, the
-  physics steps per second of that labelling against ``raw_steps_per_s``.
+  with early termination and branching from the lifted snapshot); ``action_raw_steps_per_s``:
+  bare replays of those action rollouts; ``labelled_ratio``: the labelling's steps per second
+  against the bare rate of all the same rollouts (lifts and actions).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from graspsim.assets.objects import get_object
 from graspsim.config import DEFAULT, Config
 from graspsim.sampling import sample_grasps
 from graspsim.scene.hand_world import TrialWorld
-from graspsim.sim.label import label_grasp
+from graspsim.sim.actions import ACTIONS
 from graspsim.sim.trial import run_lift
 
 
@@ -48,6 +49,20 @@ def _raw_replay(world: TrialWorld, grasp_world: np.ndarray, schedule, steps: int
     return ticks * tick_steps
 
 
+def _raw_replay_from(world: TrialWorld, lift, schedule) -> int:
+    """Replay an action's schedule from the lifted snapshot with bare mj_step; return steps."""
+    m, d = world.model, world.data
+    mount, fingers = schedule.arrays()
+    tick_steps = world.config.trial.control_period_steps
+    world.place_gripper(lift.grasp_world)
+    world.set_state(lift.lifted_state)
+    for tick in range(len(schedule)):
+        d.ctrl[world.mount_actuators] = mount[tick]
+        d.ctrl[world.finger_actuators] = fingers[tick]
+        mujoco.mj_step(m, d, nstep=tick_steps)
+    return len(schedule) * tick_steps
+
+
 def run_bench(
     object_name: str = "coke_can", *, trials: int = 40, seed: int = 0, config: Config = DEFAULT
 ) -> dict[str, Any]:
@@ -55,30 +70,43 @@ def run_bench(
     world = TrialWorld.build(record, config)
     grasps = sample_grasps(record, trials, seed=seed, world=world, config=config)
 
-    start = time.perf_counter()
-    results = [run_lift(world, pose) for pose in grasps.poses]
-    trial_time = time.perf_counter() - start
+    # Each grasp's trial and its raw replay are timed back to back, so that the load of a
+    # shared machine drifting during the run weighs on both sides of the ratio alike.
+    results, trial_time, raw_time, raw_steps = [], 0.0, 0.0, 0
+    for pose in grasps.poses:
+        start = time.perf_counter()
+        result = run_lift(world, pose)
+        trial_time += time.perf_counter() - start
+        results.append(result)
+        if result.schedule is None:
+            continue
+        start = time.perf_counter()
+        raw_steps += _raw_replay(
+            world, result.grasp_world, result.schedule, result.metrics["simulated_steps"]
+        )
+        raw_time += time.perf_counter() - start
     trial_steps = sum(r.metrics["simulated_steps"] for r in results)
 
-    start = time.perf_counter()
-    raw_steps = sum(
-        _raw_replay(world, r.grasp_world, r.schedule, r.metrics["simulated_steps"])
-        for r in results
-        if r.schedule is not None
-    )
-    raw_time = time.perf_counter() - start
-
-    # Fully labelled grasps: lift + the five actions, each branching from the lifted snapshot.
+    # Fully labelled grasps: lift + the five actions, each branching from the lifted snapshot;
+    # every rollout is again followed by the bare replay of its own control sequence.
     labelled = grasps.poses[: max(1, min(5, len(grasps)))]
-    start = time.perf_counter()
-    labels = [label_grasp(record, pose, "all", world=world, config=config) for pose in labelled]
-    label_time = time.perf_counter() - start
-    label_steps = sum(
-        entry["metrics"].get("simulated_steps", 0)
-        for result in labels
-        for entry in result["results"].values()
-    )
-
+    label_time, label_steps, action_raw_time, action_raw_steps = 0.0, 0, 0.0, 0
+    for pose in labelled:
+        start = time.perf_counter()
+        lift = run_lift(world, pose)
+        label_time += time.perf_counter() - start
+        label_steps += lift.metrics["simulated_steps"]
+        if not lift.verdict.valid:
+            continue
+        for run_action in ACTIONS.values():
+            start = time.perf_counter()
+            run_action(world, lift)
+            label_time += time.perf_counter() - start
+            start = time.perf_counter()
+            steps = _raw_replay_from(world, lift, world.last_schedule)
+            action_raw_time += time.perf_counter() - start
+            label_steps += steps
+            action_raw_steps += steps
     trial_rate = trial_steps / trial_time
     raw_rate = raw_steps / raw_time if raw_time > 0 else float("nan")
     return {
@@ -93,7 +121,15 @@ def run_bench(
         "mean_steps_per_trial": round(trial_steps / max(len(results), 1)),
         "labelled_grasps_per_s": round(len(labelled) / label_time, 3),
         "labelled_steps_per_s": round(label_steps / label_time),
-        "labelled_ratio": round(label_steps / label_time / raw_rate, 3),
+        "action_raw_steps_per_s": round(action_raw_steps / action_raw_time)
+        if action_raw_time
+        else None,
+        "labelled_ratio": round(
+            label_steps
+            / label_time
+            / ((raw_steps + action_raw_steps) / (raw_time + action_raw_time)),
+            3,
+        ),
         "particles": world.n_particles,
         "timestep_s": world.model.opt.timestep,
     }

@@ -8,6 +8,7 @@ state. It also knows which geoms are whose, so contacts can be read by meaning.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -40,6 +41,7 @@ class TrialWorld:
     model: mujoco.MjModel
     particle_radius_m: float = 0.0
     data: mujoco.MjData = field(init=False)
+    last_schedule: Any = field(init=False, default=None)  # the last action rollout's schedule
 
     def __post_init__(self) -> None:
         m, obj, body, geom = (

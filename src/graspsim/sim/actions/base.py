@@ -86,6 +86,7 @@ def start_from_lift(world: TrialWorld, lift: LiftResult) -> Schedule:
 def roll_out(world: TrialWorld, schedule: Schedule, on_tick: TickCallback | None = None) -> Trace:
     """Step the schedule from the current state, recording a :class:`Trace` after every tick."""
     m, d = world.model, world.data
+    world.last_schedule = schedule  # kept for benchmarks that replay it with bare mj_step
     mount, fingers = schedule.arrays()
     steps = world.config.trial.control_period_steps
     trace = Trace()
