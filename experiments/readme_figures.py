@@ -1,4 +1,4 @@
-"""Figures of the README: the kitchen library sheet and frame strips of lifts and pours.
+"""Figures of the README: the kitchen library sheet and frame strips of lifts, pours and a pull.
 
     python experiments/readme_figures.py            # writes docs/*.png
 
@@ -17,9 +17,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
+from scipy.spatial.transform import Rotation  # noqa: E402
 
 from graspsim.assets.objects import list_objects  # noqa: E402
 from graspsim.render import orbit_camera, preview_model, render_image  # noqa: E402
+from graspsim.sampling.antipodal import frame_from_axes  # noqa: E402
 from graspsim.scene import VISUAL_GROUP  # noqa: E402
 from graspsim.sim.label import label_grasp  # noqa: E402
 
@@ -88,6 +90,12 @@ def main() -> None:
                   "coke_can held around its body")  # fmt: skip
     rollout_strip(DOCS / "pour_invalid.png", "coke_can", top, "pour",
                   "coke_can held from the top, fingers across the lid")  # fmt: skip
+    rise = np.radians(25)  # pan_small's handle: fingers above and below it, pads along it
+    handle = frame_from_axes(np.array([-np.sin(rise), 0, np.cos(rise)]),
+                             -np.array([np.cos(rise), 0, np.sin(rise)]))  # fmt: skip
+    rollout_strip(DOCS / "pull_valid.png", "pan_small",
+                  [0.143, 0, 0.080, *Rotation.from_matrix(handle).as_quat()], "pull",
+                  "pan_small (340 g) clamped by its handle")  # fmt: skip
     print(f"wrote figures to {DOCS}")
 
 

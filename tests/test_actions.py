@@ -1,8 +1,7 @@
 """The sanity suite: hand-placed canonical grasps and the labels a person expects.
 
 Every label here is read off a physical rollout from the lifted snapshot; nothing is asserted
-about a rollout that did not run. The frying pan held by its long handle is not here: see the
-README (the 742 g pan turns in a pinch of two 16 N pads, so its lift fails).
+about a rollout that did not run.
 """
 
 from __future__ import annotations
@@ -27,7 +26,19 @@ def _pose(position, closing, approach) -> np.ndarray:
     return np.concatenate([position, Rotation.from_matrix(rotation).as_quat()])
 
 
-# (object, grasp, expected labels)
+def _along(rise_deg: float) -> np.ndarray:
+    """Unit vector along a pan handle rising ``rise_deg`` from +x."""
+    rise = np.radians(rise_deg)
+    return np.array([np.cos(rise), 0.0, np.sin(rise)])
+
+
+def _across_up(rise_deg: float) -> np.ndarray:
+    """Unit vector across that handle, in the vertical plane, pointing up."""
+    rise = np.radians(rise_deg)
+    return np.array([-np.sin(rise), 0.0, np.cos(rise)])
+
+
+# (object, grasp, expected labels: True = valid, False = invalid, a string = that reason)
 SANITY = {
     "can around its body from the side": (
         "coke_can", _pose([0, 0, 0.06], [0, 1, 0], [1, 0, 0]),
@@ -41,10 +52,9 @@ SANITY = {
         "mug_classic", _pose([-0.017, 0, 0.045], [0, 1, 0], [1, 0, 0]),
         {"lift": True, "pour": True, "push": True, "pull": True},
     ),
-    # From the handle's side, the handle between the fingers; the pads close on the body's
-    # flanks behind it. (A fingertip pinch on the 12 mm handle alone slips: see the README.)
+    # The pads pinch the 12 mm handle's outer bar alone, 3 cm in from the fingertips.
     "mug by its handle": (
-        "mug_classic", _pose([0.04, 0, 0.055], [0, 1, 0], [-1, 0, 0]),
+        "mug_classic", _pose([0.085, 0, 0.055], [0, 1, 0], [-1, 0, 0]),
         {"lift": True, "pour": True},
     ),
     "mug from the top across its rim": (
@@ -54,6 +64,18 @@ SANITY = {
     "glass around its body": (
         "glass_tumbler", _pose([0, 0, 0.05], [0, 1, 0], [1, 0, 0]),
         {"lift": True, "pour": True, "clean": True, "push": True, "pull": True},
+    ),
+    # Fingers above and below the 16 mm handle rod (rising 25 deg), the pads along it: the
+    # weight's torque about the grasp is taken by the pads' length, not by torsional friction.
+    "small pan by its long handle": (
+        "pan_small", _pose([0.143, 0, 0.080], _across_up(25), -_along(25)),
+        {"lift": True, "pull": True, "push": True},
+    ),
+    # The same clamp on the 742 g frying pan: its weight's torque, ~1.5 N m about the grasp,
+    # turns it in the two 16 N pads. Too heavy for this gripper by its handle.
+    "frying pan by its long handle": (
+        "pan_frying", _pose([0.167, 0, 0.067], _across_up(15), -_along(15)),
+        {"lift": False, "pull": "lift_failed"},
     ),
     "plate at its rim": (
         "plate_dinner", _pose([0.13, 0, 0.01], [1, 0, 0], [0, 0, -1]),
@@ -72,6 +94,8 @@ def _check(labels, expected):
         valid, reason = labels[action]
         if want is True:
             assert valid, f"{action}: {reason}"
+        elif want is False:
+            assert not valid, f"{action} was valid"
         else:
             assert (valid, reason) == (False, want), f"{action}: {reason}"
 
@@ -102,6 +126,17 @@ def test_labels_do_not_change_when_the_particle_count_doubles(case):
     )
     actions = ["pour", "serve"]
     assert _labels(name, pose, actions, doubled) == _labels(name, pose, actions)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("case", "thickness_m"), [("mug by its handle", 0.012), ("small pan by its long handle", 0.016)]
+)
+def test_handle_grasps_hold_the_handle_alone(case, thickness_m):
+    """The pads close to the handle's thickness: nothing else lies between them."""
+    name, pose, _ = SANITY[case]
+    lift = label_grasp(name, pose)["results"]["lift"]
+    assert lift["metrics"]["closed_width_m"] == pytest.approx(thickness_m, abs=0.001)
 
 
 def test_failed_lift_fails_every_action_without_simulating_it():

@@ -120,6 +120,13 @@ def test_measured_finger_force(measured: dict) -> None:
     assert 14.0 <= measured["finger_force_n"] <= 16.5
 
 
+@pytest.mark.parametrize("width_m", [0.004, 0.04])
+def test_fingers_squeeze_at_the_effort_limit_whatever_the_width(width_m: float) -> None:
+    """Thin parts (a handle) get the same 16 N as wide ones: the servo saturates."""
+    force = gripper.measure_gripper(block_width_m=width_m)["finger_force_n"]
+    assert force == pytest.approx(16.0, abs=0.5)
+
+
 def test_pad_size(measured: dict) -> None:
     np.testing.assert_allclose(measured["pad_size_m"], [0.01, 0.05, 0.11], atol=1e-9)
 

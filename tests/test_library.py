@@ -64,13 +64,20 @@ def test_dropped_object_comes_to_rest_upright_on_the_table(name):
     model, data = scene.model, mujoco.MjData(scene.model)
     data.qpos[2] += 0.02  # dropped from 2 cm
     mujoco.mj_forward(model, data)
-    mujoco.mj_step(model, data, nstep=int(1.5 / model.opt.timestep))
+    mujoco.mj_step(model, data, nstep=int(1.3 / model.opt.timestep))
     body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, scene.object_body)
+    before = data.qpos[:7].copy()
+    mujoco.mj_step(model, data, nstep=int(0.2 / model.opt.timestep))
     up = data.xmat[body].reshape(3, 3)[:, 2]
     tilt_deg = np.degrees(np.arccos(np.clip(up[2], -1, 1)))
-    speed = np.linalg.norm(data.cvel[body])
+    # At rest: it moved < 1 mm and turned < 0.5 deg over the last 0.2 s. (Not the instantaneous
+    # velocity: a flat hull on the table chatters by microns, its velocity flipping every step.)
+    moved_m = np.linalg.norm(data.qpos[:3] - before[:3])
+    turned_deg = np.degrees(2 * np.arccos(min(1.0, abs(float(np.dot(data.qpos[3:7], before[3:]))))))
     assert tilt_deg < 3.0, f"{name} tilted {tilt_deg:.1f} deg"
-    assert speed < 0.02, f"{name} still moving at {speed:.3f}"
+    assert moved_m < 0.001 and turned_deg < 0.5, (
+        f"{name} still moving: {moved_m:.4f} m, {turned_deg:.2f} deg"
+    )
     assert data.xpos[body][2] == pytest.approx(TABLE_TOP_Z, abs=0.003)
 
 

@@ -41,7 +41,10 @@
       <default class="finger">
         <!-- Damping 80 N s/m (TIAGO.md): with 16 N the fingers close at most 0.16 m/s. -->
         <joint type="slide" range="0 0.045" damping="80" armature="0.005"/>
-        <position kp="1000" kv="20" forcerange="-16 16" ctrlrange="0 0.045"/>
+        <!-- kp 10000 N/m: closed on anything wider than 3 mm the servo saturates at its 16 N
+             effort limit, as a gripper squeezing at its set effort does (with kp 1000 a 12 mm
+             mug handle was pressed with 6 N, and slipped). -->
+        <position kp="10000" kv="20" forcerange="-16 16" ctrlrange="0 0.045"/>
       </default>
     </default>
   </default>

@@ -517,7 +517,9 @@ def rests_upright(mesh: trimesh.Trimesh, tolerance_m: float = 1e-6) -> bool:
 #   glass_tumbler 169 g, glass_highball 225 g; bottle_wine 400 g, bottle_beer 247 g;
 #   jug_water 295 g, jug_milk 189 g; coke_can 14.9 g, can_slim 12.3 g;
 #   plate_dinner 657 g, plate_side 325 g; bowl_cereal 339 g, bowl_small 194 g, bowl_salad 714 g;
-#   pan_frying 742 g, pan_small 566 g (aluminium); pot_small 0.44 kg, pot_stock 0.67 kg (aluminium).
+#   pan_frying 742 g (24 cm), pan_small 340 g (18 cm, 2.5 mm walls, a 16 mm handle rising 25
+#   deg: light enough to lift by its handle, see the README); pot_small 0.44 kg, pot_stock
+#   0.67 kg (aluminium).
 BUILTIN_OBJECTS: tuple[ObjectSpec, ...] = (
     ObjectSpec("cup_small", "cup", {"bottom_radius": 0.024, "top_radius": 0.033, "height": 0.075}),
     ObjectSpec("cup_large", "cup", {"bottom_radius": 0.030, "top_radius": 0.042, "height": 0.105}),
@@ -594,7 +596,16 @@ BUILTIN_OBJECTS: tuple[ObjectSpec, ...] = (
     ObjectSpec(
         "pan_small",
         "pan",
-        {"top_radius": 0.100, "bottom_radius": 0.087, "height": 0.040, "handle_length": 0.180},
+        {
+            "top_radius": 0.090,
+            "bottom_radius": 0.078,
+            "height": 0.035,
+            "wall": 0.0025,
+            "base": 0.0025,
+            "handle_length": 0.160,
+            "handle_radius": 0.008,
+            "handle_rise_deg": 25.0,
+        },
     ),
     ObjectSpec("pot_small", "pot", {"radius": 0.075, "height": 0.090}),
     ObjectSpec("pot_stock", "pot", {}),

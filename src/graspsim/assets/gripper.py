@@ -241,16 +241,19 @@ def _measuring_mjcf(block_width_m: float, physics: PhysicsConfig) -> mjcf.RootEl
     return root
 
 
-def measure_gripper(physics: PhysicsConfig | None = None) -> dict[str, Any]:
+def measure_gripper(
+    physics: PhysicsConfig | None = None, block_width_m: float = 0.01
+) -> dict[str, Any]:
     """Measure the gripper in simulation.
 
     Returns ``max_opening_m`` (pad inner-face gap after driving the fingers open and settling),
     ``finger_force_n`` (mean steady actuator force of the two fingers squeezing a fixed rigid
-    40 mm block; wide enough that the servo saturates, so it is the effort limit as simulated),
+    ``block_width_m`` block; the default 10 mm is about a mug handle, so this checks that the
+    servo saturates at its effort limit on thin parts too),
     ``pad_size_m`` (full box sizes ``[x, y, z]`` of the pads in the compiled model).
     """
     physics = physics or PhysicsConfig()
-    model = compile_mjcf(_measuring_mjcf(0.04, physics))
+    model = compile_mjcf(_measuring_mjcf(block_width_m, physics))
     data = mujoco.MjData(model)
     fingers = actuator_ids(model, FINGER_ACTUATORS)
     data.ctrl[fingers] = OPEN_CTRL
