@@ -69,7 +69,7 @@ SANITY = {
     # weight's torque about the grasp is taken by the pads' length, not by torsional friction.
     "small pan by its long handle": (
         "pan_small", _pose([0.143, 0, 0.080], _across_up(25), -_along(25)),
-        {"lift": True, "pull": True, "push": True},
+        {"lift": True, "pull": True, "push": True, "clean": True},
     ),
     # The same clamp on the 742 g frying pan: its weight's torque, ~1.5 N m about the grasp,
     # turns it in the two 16 N pads. Too heavy for this gripper by its handle.
@@ -117,7 +117,8 @@ def test_sanity_suite(case):
 @pytest.mark.slow
 @pytest.mark.parametrize(
     "case", ["can around its body from the side", "can from the top, fingers across the lid",
-             "mug around its body", "mug from the top across its rim"],
+             "mug around its body", "mug by its handle", "mug from the top across its rim",
+             "glass around its body"],
 )  # fmt: skip
 def test_labels_do_not_change_when_the_particle_count_doubles(case):
     name, pose, expected = SANITY[case]

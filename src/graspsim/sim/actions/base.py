@@ -100,6 +100,14 @@ def roll_out(world: TrialWorld, schedule: Schedule, on_tick: TickCallback | None
     return trace
 
 
+def withdraw(schedule: Schedule, lift: LiftResult, distance_m: float, speed_m_s: float) -> None:
+    """Append a straight move of the open hand back along its approach axis (the way it came)."""
+    assert lift.grasp_world is not None
+    back = np.zeros(6)
+    back[:3] = -distance_m * lift.grasp_world[:3, 2]
+    schedule.move(back, travel_time(distance_m, speed_m_s))
+
+
 def lowest_point_height(world: TrialWorld) -> float:
     """Height of the object's lowest point above the table top, in the current state.
 

@@ -2,7 +2,8 @@
 
 Motion (from the lifted snapshot): rise until the object's lowest point clears the bin's walls
 by ``clean_clearance_m``; travel until the object's centre is over the bin's centre; open the
-fingers and wait ``release_wait_s``; withdraw straight up.
+fingers and wait ``release_wait_s``; withdraw ``withdraw_distance_m`` back along the approach
+axis, the way the hand came in (straight up would hook a handle held with a finger beneath it).
 
 Criteria, in order: ``dropped`` (not held on arrival over the bin), ``not_released`` (a pad
 still touches the object at the end), ``missed_target`` (the object did not end inside the bin:
@@ -25,6 +26,7 @@ from graspsim.sim.actions.base import (
     rounded,
     start_from_lift,
     travel_time,
+    withdraw,
 )
 from graspsim.sim.judge import Verdict
 from graspsim.sim.trial import LiftResult
@@ -50,7 +52,7 @@ def run_clean(
     schedule.hold(settings.settle_s)
     arrival = len(schedule)
     schedule.hold(settings.release_wait_s, fingers=OPEN_CTRL)
-    schedule.move(np.array([0, 0, 0.1, 0, 0, 0]), 0.5)
+    withdraw(schedule, lift, settings.withdraw_distance_m, settings.move_speed_m_s)
     trace = roll_out(world, schedule, on_tick)
 
     final = np.asarray(trace.object_position[-1])

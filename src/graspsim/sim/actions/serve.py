@@ -27,6 +27,7 @@ from graspsim.sim.actions.base import (
     rounded,
     start_from_lift,
     travel_time,
+    withdraw,
 )
 from graspsim.sim.judge import Verdict
 from graspsim.sim.trial import LiftResult
@@ -49,10 +50,7 @@ def run_serve(
     release = len(schedule)
     schedule.hold(0.4, fingers=OPEN_CTRL)
     withdraw_start = len(schedule)
-    assert lift.grasp_world is not None
-    back = np.zeros(6)
-    back[:3] = -settings.withdraw_distance_m * lift.grasp_world[:3, 2]
-    schedule.move(back, travel_time(settings.withdraw_distance_m, 0.2))
+    withdraw(schedule, lift, settings.withdraw_distance_m, 0.2)
     schedule.hold(settings.settle_s)
     trace = roll_out(world, schedule, on_tick)
 
