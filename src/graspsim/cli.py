@@ -31,6 +31,15 @@ def _print_json(data: Any) -> None:
     sys.stdout.write(json.dumps(data, indent=2) + "\n")
 
 
+def _print_figures(figures: dict, as_json: bool) -> None:
+    """A flat dict of measured figures: JSON, or one ``key: value`` line each."""
+    if as_json:
+        _print_json(figures)
+        return
+    for key, value in figures.items():
+        print(f"{key}: {value}")
+
+
 def _stderr_console():
     from rich.console import Console
 
@@ -143,12 +152,7 @@ def cmd_objects_build(args: argparse.Namespace) -> int:
 def cmd_gripper(args: argparse.Namespace) -> int:
     from graspsim.assets.gripper import measure_gripper
 
-    figures = measure_gripper()
-    if args.json:
-        _print_json(figures)
-    else:
-        for key, value in figures.items():
-            print(f"{key}: {value}")
+    _print_figures(measure_gripper(), args.json)
     return 0
 
 
@@ -195,11 +199,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     with _stderr_console().status("benchmarking (one scene, all figures in one run)"):
         figures = run_bench(args.object, trials=args.trials, seed=args.seed)
-    if args.json:
-        _print_json(figures)
-    else:
-        for key, value in figures.items():
-            print(f"{key}: {value}")
+    _print_figures(figures, args.json)
     return 0
 
 
