@@ -5,6 +5,7 @@ This is what ``graspsim trial`` calls; the dataset generator calls the same func
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +17,7 @@ from graspsim.config import DEFAULT, Config
 from graspsim.errors import InputError
 from graspsim.frames import normalize_pose7
 from graspsim.sampling.width import closing_width
-from graspsim.scene.hand_world import TrialWorld
+from graspsim.scene.hand_world import TrialWorld, object_to_world
 from graspsim.sim.actions import ACTIONS as ROLLOUTS
 from graspsim.sim.trial import run_lift
 
@@ -56,6 +57,37 @@ def _video_camera(world: TrialWorld, grasp_world: np.ndarray):
     return orbit_camera(centre, extent, azimuth=150.0, elevation=-18.0)
 
 
+def label_in_world(
+    world: TrialWorld,
+    pose: np.ndarray,
+    actions: Sequence[str],
+    on_tick: Callable[[TrialWorld], None] | None = None,
+) -> dict[str, dict[str, Any]]:
+    """Labels of one checked grasp (pose7, object frame) for ``lift`` and each of ``actions``.
+
+    The bulk entry point (datasets call it per grasp on a world built once per object): the
+    grasp is simulated once and each action rolls out from the lifted snapshot. Returns
+    ``{action: {"valid", "reason", "metrics"}}`` with ``lift`` first.
+    """
+    record = world.record
+    lift = run_lift(world, pose, on_tick=on_tick)
+    results = {"lift": lift.to_dict()}
+    for name in actions:
+        if name == "lift":
+            continue
+        if name == "pour" and record.opening is None:
+            # A property of the object, whatever the grasp: nothing to pour from.
+            results[name] = {"valid": False, "reason": "no_opening", "metrics": {}}
+            continue
+        if not lift.verdict.valid:
+            results[name] = {"valid": False, "reason": "lift_failed", "metrics": {}}
+            continue
+        results[name] = ROLLOUTS[name](world, lift, on_tick).to_dict()
+        elapsed = world.data.time - lift.lifted_time_s
+        results[name]["metrics"]["simulated_steps"] = round(elapsed / world.model.opt.timestep)
+    return results
+
+
 def label_grasp(
     object_name: str | ObjectRecord,
     pose: Any,
@@ -65,7 +97,11 @@ def label_grasp(
     config: Config = DEFAULT,
     world: TrialWorld | None = None,
 ) -> dict[str, Any]:
-    """Simulate ``pose`` (object frame) on the object and judge it for the asked actions."""
+    """Simulate ``pose`` (object frame) on the object and judge it for the asked actions.
+
+    The checked entry point of ``graspsim trial``: ``actions`` is parsed, the pose checked
+    (a grasp wider than the opening is refused), and ``video`` rendered if asked.
+    """
     record = object_name if isinstance(object_name, ObjectRecord) else get_object(object_name)
     wanted = parse_actions(actions)
     pose = check_grasp(record, np.asarray(pose, dtype=float))
@@ -81,24 +117,10 @@ def label_grasp(
         recorder = VideoRecorder(world.model, tick_s, camera)
         on_tick = lambda w: recorder.on_tick(w.data)  # noqa: E731
     try:
-        lift = run_lift(world, pose, on_tick=on_tick)
-        results = {"lift": lift.to_dict()}
-        for name in wanted:
-            if name == "lift":
-                continue
-            if name == "pour" and record.opening is None:
-                # A property of the object, whatever the grasp: nothing to pour from.
-                results[name] = {"valid": False, "reason": "no_opening", "metrics": {}}
-                continue
-            if not lift.verdict.valid:
-                results[name] = {"valid": False, "reason": "lift_failed", "metrics": {}}
-                continue
-            results[name] = ROLLOUTS[name](world, lift, on_tick).to_dict()
-            elapsed = world.data.time - lift.lifted_time_s
-            results[name]["metrics"]["simulated_steps"] = round(elapsed / world.model.opt.timestep)
+        results = label_in_world(world, pose, wanted, on_tick)
         if recorder is not None:
             if not recorder.frames:  # judged before any physics (collision): show the pose
-                world.place_gripper(lift.grasp_world)
+                world.place_gripper(object_to_world(world, pose))
                 world.set_state(world.start_state)
                 recorder.capture(world.data)
             recorder.write(video)

@@ -1,4 +1,4 @@
-"""``graspsim bench``: throughput of the lift trial against raw ``mj_step`` of the same scene.
+"""Labelling throughput: lift trials and action rollouts against raw ``mj_step`` of the scene.
 
 Every figure is measured in one run on one compiled model, each trial and its raw replay back to
 back, so the ratio is meaningful on a shared, noisy machine where absolute rates are not:
@@ -63,7 +63,7 @@ def _raw_replay_from(world: TrialWorld, lift, schedule) -> int:
     return len(schedule) * tick_steps
 
 
-def run_bench(
+def run(
     object_name: str = "coke_can", *, trials: int = 40, seed: int = 0, config: Config = DEFAULT
 ) -> dict[str, Any]:
     record = get_object(object_name)

@@ -1,0 +1,74 @@
+"""What every command module shares: the parser class, output helpers, checked argument types."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Callable
+from typing import Any, NoReturn
+
+EXIT_USAGE = 2
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is a single ``error: ...`` line (and exit 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        sys.stderr.write(f"error: {self.prog}: {message}\n")
+        raise SystemExit(EXIT_USAGE)
+
+
+def add_command(
+    commands: argparse._SubParsersAction, name: str, help: str, example: str, **kwargs: Any
+) -> argparse.ArgumentParser:
+    """A sub-command whose ``--help`` ends with a worked example."""
+    return commands.add_parser(
+        name,
+        help=help,
+        description=help[0].upper() + help[1:] + ".",
+        epilog=f"example:\n  {example}",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        **kwargs,
+    )
+
+
+def print_json(data: Any) -> None:
+    sys.stdout.write(json.dumps(data, indent=2) + "\n")
+
+
+def print_figures(figures: dict, as_json: bool) -> None:
+    """A flat dict of measured figures: JSON, or one ``key: value`` line each."""
+    if as_json:
+        print_json(figures)
+        return
+    for key, value in figures.items():
+        print(f"{key}: {value}")
+
+
+def stderr_console():
+    from rich.console import Console
+
+    return Console(stderr=True)
+
+
+def checked(parse: Callable[[str], float], accept: Callable[[float], bool], rule: str):
+    """An argparse ``type``: ``parse`` the text, then refuse values ``accept`` rejects."""
+
+    def convert(text: str):
+        try:
+            value = parse(text)
+        except ValueError:
+            kind = "an integer" if parse is int else "a number"
+            raise argparse.ArgumentTypeError(f"not {kind}: {text!r}") from None
+        if not accept(value):
+            raise argparse.ArgumentTypeError(f"must be {rule}, got {text}")
+        return value
+
+    return convert
+
+
+positive_float = checked(float, lambda v: 0 < v < math.inf, "a positive number")
+positive_int = checked(int, lambda v: v >= 1, "at least 1")
+finite_float = checked(float, math.isfinite, "finite")

@@ -1,0 +1,163 @@
+"""``graspsim objects``: the object library (list, show, add your own mesh, remove, build)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from graspsim.cli.common import (
+    Parser,
+    add_command,
+    positive_float,
+    print_json,
+    stderr_console,
+)
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    from graspsim.assets.objects import list_objects
+
+    rows = [record.to_row() for record in list_objects()]
+    if args.json:
+        print_json(rows)
+        return 0
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"graspsim objects ({len(rows)})")
+    for column in ("name", "family", "source", "mass g", "extents mm", "hulls", "opening"):
+        table.add_column(column)
+    for row in rows:
+        opening = row["opening"]
+        table.add_row(
+            row["name"], row["family"], row["source"], f"{1000 * row['mass_kg']:.0f}",
+            "x".join(f"{1000 * v:.0f}" for v in row["extents_m"]), str(row["n_hulls"]),
+            "-" if opening is None else f"r {1000 * opening['inner_radius_m']:.0f} mm",
+        )  # fmt: skip
+    Console().print(table)
+    return 0
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    from graspsim.assets.objects import get_object
+    from graspsim.render import object_preview
+
+    record = get_object(args.name)
+    out = object_preview(record, args.output)
+    if args.json:
+        print_json({"object": record.name, "preview": str(out)})
+    else:
+        print(f"wrote {out}")
+    return 0
+
+
+def cmd_add(args: argparse.Namespace) -> int:
+    from graspsim.assets.objects import ImportRequest, add_user_object
+
+    request = ImportRequest(
+        mesh_path=Path(args.mesh),
+        name=args.name,
+        family=args.family,
+        scale=args.scale,
+        up=args.up,
+        opening=args.opening,
+        wall_m=args.wall,
+        density_kg_m3=args.density,
+        overwrite=args.overwrite,
+    )
+    with stderr_console().status(f"importing {request.mesh_path.name} (repair, decomposition)"):
+        record, report = add_user_object(request)
+    if args.json:
+        print_json({**record.to_row(), "import": report})
+        return 0
+    repair = report["repair"]
+    change = repair["volume_change"]
+    change_text = "n/a (open input)" if change is None else f"{100 * change:+.1f}%"
+    print(
+        f"added {record.name} ({record.family}): {1000 * record.mass_kg:.0f} g, "
+        f"{record.n_hulls} hulls; repair: {repair['method']}, volume change {change_text}; "
+        f"opening: {report['opening']}"
+    )
+    return 0
+
+
+def cmd_remove(args: argparse.Namespace) -> int:
+    from graspsim.assets.objects import remove_user_object
+
+    remove_user_object(args.name)
+    print(f"removed {args.name}")
+    return 0
+
+
+def cmd_build(args: argparse.Namespace) -> int:
+    from rich.progress import Progress
+
+    from graspsim.assets import families
+    from graspsim.assets.objects import build_builtin
+
+    names = args.names or None
+    total = len(names) if names else len(families.BUILTIN_OBJECTS)
+    with Progress(console=stderr_console(), transient=False) as progress:
+        task = progress.add_task("building objects", total=total)
+
+        def advance(name: str) -> None:
+            progress.update(task, advance=1, description=f"built {name}")
+
+        written = build_builtin(
+            names, out_dir=Path(args.out) if args.out else None, force=args.force,
+            on_progress=advance,
+        )  # fmt: skip
+    print(f"wrote {len(written)} objects")
+    return 0
+
+
+def register(commands: argparse._SubParsersAction) -> None:
+    objects = add_command(
+        commands, "objects", "the object library: built-in kitchen objects and your own meshes",
+        "graspsim objects list",
+    )  # fmt: skip
+    verbs = objects.add_subparsers(dest="verb", required=True, parser_class=Parser)
+
+    listing = add_command(
+        verbs, "list", "list built-in and user objects", "graspsim objects list --json"
+    )
+    listing.add_argument("--json", action="store_true")
+    listing.set_defaults(run=cmd_list)
+
+    show = add_command(
+        verbs, "show", "render an object and its collision hulls to PNG",
+        "graspsim objects show mug_classic -o mug.png",
+    )  # fmt: skip
+    show.add_argument("name")
+    show.add_argument("-o", "--output", default="preview.png")
+    show.add_argument("--json", action="store_true")
+    show.set_defaults(run=cmd_show)
+
+    add = add_command(
+        verbs, "add", "import your own mesh (OBJ, STL, PLY, GLB/GLTF)",
+        "graspsim objects add scan.glb --name my_mug --family mug --scale 0.001 --up y",
+    )  # fmt: skip
+    add.add_argument("mesh")
+    add.add_argument("--name", required=True)
+    add.add_argument("--family", required=True)
+    add.add_argument("--scale", type=positive_float, default=1.0)
+    add.add_argument("--up", choices=["x", "y", "z"], default="z")
+    add.add_argument("--opening", default="auto", help="auto | top | none | X,Y,Z,R")
+    add.add_argument("--wall", type=positive_float, default=None, help="wall when hollowing (m)")
+    add.add_argument("--density", type=positive_float, default=None, help="kg/m^3")
+    add.add_argument("--overwrite", action="store_true")
+    add.add_argument("--json", action="store_true")
+    add.set_defaults(run=cmd_add)
+
+    remove = add_command(verbs, "remove", "delete a user object", "graspsim objects remove my_mug")
+    remove.add_argument("name")
+    remove.set_defaults(run=cmd_remove)
+
+    build = add_command(
+        verbs, "build", "rebuild built-in objects from their generator",
+        "graspsim objects build coke_can --out /tmp/kitchen",
+    )  # fmt: skip
+    build.add_argument("names", nargs="*")
+    build.add_argument("--out", default=None, help="folder (default: the package's kitchen/)")
+    build.add_argument("--force", action="store_true", help="rebuild even if unchanged")
+    build.set_defaults(run=cmd_build)

@@ -1,0 +1,86 @@
+"""``graspsim grasps sample`` and ``graspsim trial``: grasp candidates and one simulated grasp."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from graspsim.cli.common import (
+    Parser,
+    add_command,
+    finite_float,
+    positive_int,
+    print_json,
+    stderr_console,
+)
+
+
+def cmd_grasps_sample(args: argparse.Namespace) -> int:
+    from graspsim.assets.objects import get_object
+    from graspsim.sampling import sample_grasps
+
+    record = get_object(args.object)
+    with stderr_console().status(f"sampling {args.n} {args.sampler} grasps of {record.name}"):
+        grasps = sample_grasps(record, args.n, seed=args.seed, sampler=args.sampler)
+    if len(grasps) < args.n:
+        sys.stderr.write(
+            f"warning: only {len(grasps)} of {args.n} collision-free grasps of {record.name}\n"
+        )
+    if args.output:
+        grasps.save_npz(args.output)
+    if args.json or not args.output:
+        print_json(grasps.to_json())
+    else:
+        print(f"wrote {len(grasps)} grasps to {args.output}")
+    return 0
+
+
+def cmd_trial(args: argparse.Namespace) -> int:
+    from graspsim.sim.label import label_grasp
+
+    result = label_grasp(args.object, args.pose, args.action, video=args.video)
+    if args.json:
+        print_json(result)
+        return 0
+    for action, outcome in result["results"].items():
+        state = "valid" if outcome["valid"] else "invalid"
+        print(f"{action}: {state} ({outcome['reason']})")
+    if args.video:
+        print(f"wrote {args.video}")
+    return 0
+
+
+def register(commands: argparse._SubParsersAction) -> None:
+    grasps = add_command(
+        commands, "grasps", "grasp candidates for the parallel gripper",
+        "graspsim grasps sample coke_can -n 20 -o grasps.npz",
+    )  # fmt: skip
+    grasp_verbs = grasps.add_subparsers(dest="verb", required=True, parser_class=Parser)
+    sample = add_command(
+        grasp_verbs, "sample", "sample collision-free grasps of an object",
+        "graspsim grasps sample mug_classic -n 50 --sampler antipodal -o mug_grasps.npz",
+    )  # fmt: skip
+    sample.add_argument("object")
+    sample.add_argument("-n", type=positive_int, default=20)
+    sample.add_argument("--seed", type=int, default=0)
+    sample.add_argument("--sampler", choices=["antipodal", "uniform"], default="antipodal")
+    sample.add_argument("-o", "--output", default=None, help="write grasps.npz")
+    sample.add_argument("--json", action="store_true")
+    sample.set_defaults(run=cmd_grasps_sample)
+
+    trial = add_command(
+        commands, "trial", "simulate one grasp and label it for lift and the actions",
+        "graspsim trial coke_can --pose 0 0 0.06 0.5 0.5 0.5 0.5 --action pour --video pour.mp4",
+    )  # fmt: skip
+    trial.add_argument("object")
+    trial.add_argument(
+        "--pose", nargs=7, type=finite_float, required=True,
+        metavar=("X", "Y", "Z", "QX", "QY", "QZ", "QW"), help="grasp in the object frame",
+    )  # fmt: skip
+    trial.add_argument(
+        "--action", default="lift",
+        help="lift, clean, serve, pour, push, pull, a comma list, or all (the five)",
+    )  # fmt: skip
+    trial.add_argument("--video", default=None, help="write the rollout to this mp4")
+    trial.add_argument("--json", action="store_true")
+    trial.set_defaults(run=cmd_trial)

@@ -1,0 +1,42 @@
+"""``graspsim bench`` and ``graspsim gripper``: measured figures of the package itself."""
+
+from __future__ import annotations
+
+import argparse
+
+from graspsim.cli.common import add_command, positive_int, print_figures, stderr_console
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from graspsim.bench import run_bench
+
+    with stderr_console().status("benchmarking (every figure measured in this one run)"):
+        figures = run_bench(args.object, trials=args.trials, seed=args.seed)
+    print_figures(figures, args.json)
+    return 0
+
+
+def cmd_gripper(args: argparse.Namespace) -> int:
+    from graspsim.assets.gripper import measure_gripper
+
+    print_figures(measure_gripper(), args.json)
+    return 0
+
+
+def register(commands: argparse._SubParsersAction) -> None:
+    bench = add_command(
+        commands, "bench", "throughput figures, each against a baseline measured in the same run",
+        "graspsim bench --trials 20 --json",
+    )  # fmt: skip
+    bench.add_argument("--object", default="coke_can")
+    bench.add_argument("--trials", type=positive_int, default=40)
+    bench.add_argument("--seed", type=int, default=0)
+    bench.add_argument("--json", action="store_true")
+    bench.set_defaults(run=cmd_bench)
+
+    gripper = add_command(
+        commands, "gripper", "the gripper's figures, measured in simulation",
+        "graspsim gripper --json",
+    )  # fmt: skip
+    gripper.add_argument("--json", action="store_true")
+    gripper.set_defaults(run=cmd_gripper)
