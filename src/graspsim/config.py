@@ -9,6 +9,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, fields, is_dataclass
 from typing import Any
 
+from graspsim.errors import InputError
+
 
 @dataclass(frozen=True)
 class PhysicsConfig:
@@ -149,8 +151,14 @@ class ActionConfig:
     settle_s: float = 0.3
 
 
+FIDELITIES = ("fast", "reference")
+
+
 @dataclass(frozen=True)
 class Config:
+    # "reference": every rollout at full fidelity; "fast": the same physics, simulated less
+    # (see docs/benchmarks.md for how often the two agree).
+    fidelity: str = "fast"
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     decomposition: DecompositionConfig = field(default_factory=DecompositionConfig)
     mesh_import: ImportConfig = field(default_factory=ImportConfig)
@@ -159,6 +167,12 @@ class Config:
     trial: TrialConfig = field(default_factory=TrialConfig)
     lift: LiftCriteria = field(default_factory=LiftCriteria)
     actions: ActionConfig = field(default_factory=ActionConfig)
+
+    def __post_init__(self) -> None:
+        if self.fidelity not in FIDELITIES:
+            raise InputError(
+                f"unknown fidelity {self.fidelity!r} (choose from {', '.join(FIDELITIES)})"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
