@@ -18,6 +18,7 @@ from graspsim.config import DEFAULT
 from graspsim.errors import InputError
 from graspsim.sampling import sample_grasps
 from graspsim.sampling.antipodal import frame_from_axes
+from graspsim.sim.judge import HELD_REASONS
 from graspsim.sim.label import label_grasp, parse_actions
 
 
@@ -72,10 +73,32 @@ SANITY = {
         {"lift": True, "pull": True, "push": True, "clean": True},
     ),
     # The same clamp on the 742 g frying pan: its weight's torque, ~1.5 N m about the grasp,
-    # turns it in the two 16 N pads. Too heavy for this gripper by its handle.
+    # turns it in the two 16 N pads, so the strict lift fails; still held, it is judged by pull's
+    # own criteria: set down hanging 22 deg in the pads, it slides after the hand, on the table.
     "frying pan by its long handle": (
         "pan_frying", _pose([0.167, 0, 0.067], _across_up(15), -_along(15)),
-        {"lift": False, "pull": "lift_failed"},
+        {"lift": False, "pull": True},
+    ),
+    # Pinched at the rim from above, one finger inside: it slips and turns in the pinch
+    # (``lift`` is strict), but it stays held, so it is thrown in the bin and slid; the finger
+    # in the mouth blocks the pour.
+    "bowl pinched at its rim": (
+        "bowl_cereal", _pose([0.073, 0, 0.062], [1, 0, 0], [0, 0, -1]),
+        {"lift": "held", "clean": True, "push": True, "pull": True, "pour": "blocked_opening"},
+    ),
+    # The pads' top edges stand 4 mm above the rim, beside the wall: not over the mouth.
+    "small cup from the side, pads just above the rim": (
+        "cup_small", _pose([0, 0, 0.054], [0, 1, 0], [1, 0, 0]),
+        {"lift": True, "pour": True},
+    ),
+    # The can's mouth is by its rim on +x; approached from +x, the mouth faces the wrist.
+    "can from the side, mouth towards the wrist": (
+        "coke_can", _pose([0, 0, 0.06], [0, 1, 0], [-1, 0, 0]),
+        {"lift": True, "pour": True},
+    ),
+    "mug pinched at its rim, a finger in the mouth": (
+        "mug_classic", _pose([-0.0168, 0.039, 0.075], [0, 1, 0], [0, 0, -1]),
+        {"lift": True, "pour": "blocked_opening", "clean": True},
     ),
     "plate at its rim": (
         "plate_dinner", _pose([0.13, 0, 0.01], [1, 0, 0], [0, 0, -1]),
@@ -92,7 +115,9 @@ def _labels(name, pose, actions, config=DEFAULT):
 def _check(labels, expected):
     for action, want in expected.items():
         valid, reason = labels[action]
-        if want is True:
+        if want == "held":
+            assert reason in HELD_REASONS, f"{action}: {reason}"
+        elif want is True:
             assert valid, f"{action}: {reason}"
         elif want is False:
             assert not valid, f"{action} was valid"
@@ -112,6 +137,18 @@ def test_sanity_suite(case):
     name, pose, expected = SANITY[case]
     actions = [a for a in expected if a != "lift"]
     _check(_labels(name, pose, actions), expected)
+
+
+@pytest.mark.slow
+def test_a_failed_lift_that_still_holds_rolls_the_actions_out_with_its_slip():
+    """``lift`` stays strict; the actions are gated by *held* and carry the lift's slip."""
+    name, pose, _ = SANITY["bowl pinched at its rim"]
+    results = label_grasp(name, pose, "clean")["results"]
+    assert results["lift"]["reason"] in ("slipped", "rotated")
+    clean = results["clean"]["metrics"]
+    assert clean["lift_valid"] is False
+    assert clean["lift_slip_m"] == results["lift"]["metrics"]["slip_m"]
+    assert clean["lift_rotation_deg"] == results["lift"]["metrics"]["rotation_deg"]
 
 
 @pytest.mark.slow

@@ -122,8 +122,9 @@ class ActionConfig:
     pour_pause_s: float = 1.0
     pour_height_above_rim_m: float = 0.02
     pour_min_fraction: float = 0.25  # of the particles must land in the glass
-    clearance_margin_m: float = 0.01
+    mouth_inset_m: float = 0.002  # the mouth's cylinder: inner radius less this
     clearance_height_m: float = 0.10
+    aim_check_deg: float = 120.0  # tilt at which the palm must stand above the mouth
     # push / pull
     slide_distance_m: float = 0.15
     slide_duration_s: float = 1.5
@@ -151,6 +152,18 @@ class ActionConfig:
     settle_s: float = 0.3
 
 
+@dataclass(frozen=True)
+class FastConfig:
+    """What the ``fast`` fidelity simulates less of (see :mod:`graspsim.scene.hand_world`)."""
+
+    particle_joints: str = "slide"  # 3 dofs a particle: a frictionless sphere never spins
+    # Fewer, larger particles of the same total volume (None: as many as the reference).
+    particle_count: int | None = 16
+    max_hull_vertices: int | None = 16  # MuJoCo's maxhullvert on the object's hulls
+    multiccd: bool = True  # several contact points per convex pair (MuJoCo's default)
+    rest_speed_m_s: float = 0.02  # particles slower than this are at rest
+
+
 FIDELITIES = ("fast", "reference")
 
 
@@ -159,6 +172,7 @@ class Config:
     # "reference": every rollout at full fidelity; "fast": the same physics, simulated less
     # (see docs/benchmarks.md for how often the two agree).
     fidelity: str = "fast"
+    fast: FastConfig = field(default_factory=FastConfig)
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     decomposition: DecompositionConfig = field(default_factory=DecompositionConfig)
     mesh_import: ImportConfig = field(default_factory=ImportConfig)

@@ -47,6 +47,9 @@ FINGER_ACTUATORS = ("left_finger", "right_finger")
 PADS = ("left_pad", "right_pad")
 OPEN_CTRL = 0.045
 CLOSED_CTRL = 0.0
+# The palm collision box's centre lies 0.125 m behind the grasp frame along -approach
+# (gripper.xml: box at z = -0.04 in gripper_link, the grasp site at z = -0.165).
+PALM_BEHIND_GRASP_M = 0.125
 
 MOUNT_BODY = "mount"
 HAND_BODY = "hand"

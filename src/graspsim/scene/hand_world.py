@@ -3,11 +3,22 @@
 A :class:`TrialWorld` is built per object and reused for every grasp of that object: a trial
 only rewrites the gripper's mount pose in the model and resets ``MjData`` to the settled start
 state. It also knows which geoms are whose, so contacts can be read by meaning.
+
+Fidelity (``config.fidelity``). At ``reference`` a container's particles are simulated in every
+rollout, in one model. At ``fast`` the world holds two compiled models of the same scene: a
+*rigid* one, without particles, whose object carries their mass frozen in place
+(:func:`~graspsim.sim.contents.rigid_load`), and a *contents* one with the particles. Trials and
+the actions in which contents decide nothing run in the rigid model; :meth:`insert_contents`
+moves the current state into the contents model, with the particles put back where they were
+filled, at rest in the object's frame, when a rollout reaches the part where they matter (the
+tilt of a pour, the carry of a serve), and :meth:`remove_contents` moves it back. Both models
+name and number every body, joint, geom and actuator alike (the particles come last), so the
+state of one is a prefix of the other's.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 from typing import Any
 
 import mujoco
@@ -17,7 +28,7 @@ from graspsim.assets import gripper as gripper_model
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import DEFAULT, Config
 from graspsim.errors import ModelError
-from graspsim.frames import matrix_to_pose7, pose7_to_matrix, quat_wxyz_to_xyzw
+from graspsim.frames import matrix_to_pose7, pose7_to_matrix
 from graspsim.scene.kitchen import OBJECT_SPOT, add_object, compile_model, kitchen_arena
 
 HAND = "floating_gripper/"
@@ -32,29 +43,81 @@ def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
     return index
 
 
+def _is_under(model: mujoco.MjModel, body: int, ancestor: int) -> bool:
+    while body > 0:
+        if body == ancestor:
+            return True
+        body = model.body_parentid[body]
+    return False
+
+
+# Geom roles, for counting contacts by meaning: nothing in particular, the object's colliders,
+# the rest of the hand, the left pad, the right pad, the table.
+_NONE, _OBJECT, _HAND, _LEFT, _RIGHT, _TABLE = range(6)
+_ROLES = 6
+
+
 @dataclass
-class TrialWorld:
-    """A compiled trial scene and the ids a trial needs."""
+class CompiledScene:
+    """One compiled model of the world, its data, and which geoms and bodies are whose."""
 
-    record: ObjectRecord
-    config: Config
     model: mujoco.MjModel
-    particle_radius_m: float = 0.0
-    data: mujoco.MjData = field(init=False)
-    last_schedule: Any = field(init=False, default=None)  # the last action rollout's schedule
+    data: mujoco.MjData
+    is_gripper_geom: np.ndarray  # (ngeom,) bool
+    is_object_geom: np.ndarray  # (ngeom,) bool, colliders only
+    particle_bodies: np.ndarray  # body ids
+    is_particle_geom: np.ndarray  # (ngeom,) bool
+    geom_role: np.ndarray  # (ngeom,) int, one of the roles above
 
-    def __post_init__(self) -> None:
-        m, obj, body, geom = (
-            self.model,
-            mujoco.mjtObj,
-            mujoco.mjtObj.mjOBJ_BODY,
-            mujoco.mjtObj.mjOBJ_GEOM,
+    @classmethod
+    def of(
+        cls, model: mujoco.MjModel, object_body: int, mount_body: int, pads: tuple[int, int],
+        table: int,
+    ) -> CompiledScene:  # fmt: skip
+        owner = model.geom_bodyid
+        hand = [b for b in range(model.nbody) if _is_under(model, b, mount_body)]
+        particles = np.array(
+            [b for b in range(model.nbody) if model.body(b).name.startswith("particle_")],
+            dtype=int,
         )
-        self.object_body = _id(m, body, f"{self.record.name}/object")
+        is_gripper = np.isin(owner, hand)
+        is_object = (owner == object_body) & (model.geom_contype > 0)
+        role = np.full(model.ngeom, _NONE)
+        role[is_object], role[is_gripper] = _OBJECT, _HAND
+        role[pads[0]], role[pads[1]], role[table] = _LEFT, _RIGHT, _TABLE
+        return cls(
+            model=model,
+            data=mujoco.MjData(model),
+            is_gripper_geom=is_gripper,
+            is_object_geom=is_object,
+            particle_bodies=particles,
+            is_particle_geom=np.isin(owner, particles),
+            geom_role=role,
+        )
+
+
+class TrialWorld:
+    """A compiled trial scene (one or, at ``fast`` fidelity, two models) and the ids a trial
+    needs. ``model``, ``data`` and the geom masks are those of the active model."""
+
+    def __init__(
+        self,
+        record: ObjectRecord,
+        config: Config,
+        model: mujoco.MjModel,
+        *,
+        contents_model: mujoco.MjModel | None = None,
+        fill: Any = None,
+        particle_radius_m: float = 0.0,
+    ) -> None:
+        self.record, self.config = record, config
+        m = model
+        obj, body, geom = mujoco.mjtObj, mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_GEOM
+        self.object_body = _id(m, body, f"{record.name}/object")
         # The free joint sits on the attachment frame, the object body at identity inside it.
         joint = m.body_jntadr[m.body_parentid[self.object_body]]
         if joint < 0 or m.jnt_type[joint] != mujoco.mjtJoint.mjJNT_FREE:
-            raise ModelError(f"object {self.record.name!r} is not on a free joint")
+            raise ModelError(f"object {record.name!r} is not on a free joint")
         self.object_qpos = slice(m.jnt_qposadr[joint], m.jnt_qposadr[joint] + 7)
         self.object_dof = slice(m.jnt_dofadr[joint], m.jnt_dofadr[joint] + 6)
         self.mount_body = _id(m, body, HAND + gripper_model.MOUNT_BODY)
@@ -72,45 +135,140 @@ class TrialWorld:
         self.finger_qpos = np.array([m.jnt_qposadr[j] for j in finger_joints])
         self.left_pad, self.right_pad = (_id(m, geom, FINGERS + p) for p in gripper_model.PADS)
         self.table_geom = _id(m, geom, "table")
-        body_of_geom = m.geom_bodyid
-        hand_bodies = {b for b in range(m.nbody) if self._is_under(b, self.mount_body)}
-        self.is_gripper_geom = np.array([body_of_geom[g] in hand_bodies for g in range(m.ngeom)])
-        self.is_object_geom = (body_of_geom == self.object_body) & (m.geom_contype > 0)
-        self.particle_bodies = np.array(
-            [b for b in range(m.nbody) if m.body(b).name.startswith("particle_")], dtype=int
-        )
-        self.is_particle_geom = np.isin(body_of_geom, self.particle_bodies)
-        self.data = mujoco.MjData(m)
+        ids = (self.object_body, self.mount_body, (self.left_pad, self.right_pad), self.table_geom)
+        self._primary = CompiledScene.of(m, *ids)
+        self._contents = None
+        if contents_model is not None:
+            _check_prefix(m, contents_model)
+            self._contents = CompiledScene.of(contents_model, *ids)
+        self._active = self._primary
+        self.fill = fill  # the particles' fill (object frame), if any model carries them
+        self.particle_radius_m = particle_radius_m
+        self.last_schedule: Any = None  # the last action rollout's schedule (for benchmarks)
+        self.rollout_steps = 0  # physics steps of every action rollout so far
+        self._bounds = np.asarray(record.mesh.bounds)
         self.start_state = self._settled_start_state()
-
-    def _is_under(self, body: int, ancestor: int) -> bool:
-        while body > 0:
-            if body == ancestor:
-                return True
-            body = self.model.body_parentid[body]
-        return False
+        mujoco.mj_kinematics(self.model, self.data)
+        self._start_object_pose = self.object_pose_world()
 
     @classmethod
     def build(
         cls, record: ObjectRecord, config: Config = DEFAULT, *, contents: bool = True
     ) -> TrialWorld:
         """Compile the kitchen with ``record``, the floating gripper and (for a container with
-        ``contents``) its particles, and settle it."""
-        from graspsim.sim.contents import add_particles, place_contents
+        ``contents``) its particles, as the fidelity asks (module docstring), and settle it."""
+        from graspsim.sim.contents import add_particles, place_contents, rigid_load
 
-        arena = kitchen_arena(config)
-        add_object(arena, record, config)
-        arena.attach(gripper_model.floating_gripper_mjcf(config.physics))
-        fill = place_contents(record, config.contents, config.contents.count) if contents else None
-        if fill is not None:
-            add_particles(arena, fill, OBJECT_SPOT)
+        fast = config.fidelity == "fast"
+        filling = config.contents
+        if fast and config.fast.particle_count:
+            # Same volume in fewer spheres: the radius grows by (n_ref / n) ** (1/3).
+            grow = (filling.count / config.fast.particle_count) ** (1.0 / 3.0)
+            filling = replace(
+                filling, count=config.fast.particle_count,
+                radius_fraction=grow * filling.radius_fraction,
+                min_radius_m=grow * filling.min_radius_m, max_radius_m=grow * filling.max_radius_m,
+            )  # fmt: skip
+        fill = place_contents(record, filling, filling.count) if contents else None
+        hull_vertices = config.fast.max_hull_vertices if fast else None
+
+        def compiled(particles: str | None, load: bool) -> mujoco.MjModel:
+            arena = kitchen_arena(config)
+            inertial = rigid_load(record, fill) if load else None
+            add_object(arena, record, config, inertial=inertial, max_hull_vertices=hull_vertices)
+            arena.attach(gripper_model.floating_gripper_mjcf(config.physics))
+            if particles is not None:
+                add_particles(arena, fill, OBJECT_SPOT, joints=particles)
+            model = compile_model(arena)
+            if fast and not config.fast.multiccd:
+                model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MULTICCD)
+            return model
+
         radius = fill.radius_m if fill is not None else 0.0
-        return cls(record, config, compile_model(arena), particle_radius_m=radius)
+        if fill is None:
+            return cls(record, config, compiled(None, load=False))
+        if not fast:
+            return cls(record, config, compiled("free", load=False), fill=fill,
+                       particle_radius_m=radius)  # fmt: skip
+        return cls(
+            record, config, compiled(None, load=True),
+            contents_model=compiled(config.fast.particle_joints, load=False),
+            fill=fill, particle_radius_m=radius,
+        )  # fmt: skip
+
+    # ------------------------------------------------------------------ the active model
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        return self._active.model
+
+    @property
+    def data(self) -> mujoco.MjData:
+        return self._active.data
+
+    @property
+    def is_gripper_geom(self) -> np.ndarray:
+        return self._active.is_gripper_geom
+
+    @property
+    def is_object_geom(self) -> np.ndarray:
+        return self._active.is_object_geom
+
+    @property
+    def particle_bodies(self) -> np.ndarray:
+        return self._active.particle_bodies
+
+    @property
+    def is_particle_geom(self) -> np.ndarray:
+        return self._active.is_particle_geom
+
+    @property
+    def contents_separate(self) -> bool:
+        """True when contents live in a model of their own (fast fidelity, a container)."""
+        return self._contents is not None
+
+    def insert_contents(self) -> None:
+        """Move the current state into the contents model, particles filled and at rest in the
+        object's frame (moving with it). A no-op where there is no separate contents model."""
+        if self._contents is None or self._active is self._contents:
+            return
+        source, target = self._primary, self._contents
+        _copy_state_prefix(source, target)
+        m, d = target.model, target.data
+        transform = self.object_pose_world()
+        points = self.fill.positions @ transform[:3, :3].T + transform[:3, 3]
+        # Rigid motion of the object: v(p) = v_origin + w x (p - origin).
+        velocity = source.data.qvel[self.object_dof]
+        omega = transform[:3, :3] @ velocity[3:]
+        moving = velocity[:3] + np.cross(omega, points - transform[:3, 3])
+        for body, point, speed in zip(target.particle_bodies, points, moving, strict=True):
+            joint = m.body_jntadr[body]
+            qpos, dof = m.jnt_qposadr[joint], m.jnt_dofadr[joint]
+            if m.jnt_type[joint] == mujoco.mjtJoint.mjJNT_FREE:
+                d.qpos[qpos : qpos + 7] = [*point, 1.0, 0.0, 0.0, 0.0]
+                d.qvel[dof : dof + 6] = [*speed, 0.0, 0.0, 0.0]
+            else:  # three world-axis slides, displacements from the body's rest position
+                d.qpos[qpos : qpos + 3] = point - m.body_pos[body]
+                d.qvel[dof : dof + 3] = speed
+        mujoco.mj_forward(m, d)
+        self._active = target
+
+    def remove_contents(self) -> None:
+        """Move the current state back into the rigid model (the particles are dropped)."""
+        if self._contents is None or self._active is self._primary:
+            return
+        _copy_state_prefix(self._contents, self._primary)
+        mujoco.mj_forward(self._primary.model, self._primary.data)
+        self._active = self._primary
+
+    def _activate_primary(self) -> None:
+        self._active = self._primary
 
     # ------------------------------------------------------------------ state
 
     def _settled_start_state(self) -> np.ndarray:
         """The object at rest on the table with the gripper parked far above, fingers open."""
+        self._activate_primary()
         m, d = self.model, self.data
         self.park_gripper()
         mujoco.mj_resetData(m, d)
@@ -123,8 +281,12 @@ class TrialWorld:
         return self.get_state()
 
     def park_gripper(self) -> None:
-        self.model.body_pos[self.mount_body] = PARKED_POSITION
-        self.model.body_quat[self.hand_body] = [1.0, 0.0, 0.0, 0.0]
+        for scene in self._scenes():
+            scene.model.body_pos[self.mount_body] = PARKED_POSITION
+            scene.model.body_quat[self.hand_body] = [1.0, 0.0, 0.0, 0.0]
+
+    def _scenes(self) -> list[CompiledScene]:
+        return [self._primary] + ([self._contents] if self._contents is not None else [])
 
     def get_state(self) -> np.ndarray:
         spec = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -133,15 +295,24 @@ class TrialWorld:
         return state
 
     def set_state(self, state: np.ndarray) -> None:
+        """Restore a state taken by :meth:`get_state` in the primary model (trials and their
+        snapshots always are: contents are inserted only within a rollout)."""
+        self._activate_primary()
         mujoco.mj_setState(self.model, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
         mujoco.mj_forward(self.model, self.data)
 
     # ------------------------------------------------------------------ frames
 
     def object_pose_world(self) -> np.ndarray:
-        """4x4 ``T_world_object`` of the current state."""
+        """4x4 ``T_world_object`` of the current state (from its free joint's qpos)."""
         q = self.data.qpos[self.object_qpos]
-        return pose7_to_matrix(np.concatenate([q[:3], quat_wxyz_to_xyzw(q[3:])]))
+        transform = np.eye(4)
+        rotation = np.empty(9)
+        # MuJoCo's own conversion: called every tick, and scipy's costs 70 us a call.
+        mujoco.mju_quat2Mat(rotation, q[3:] / np.linalg.norm(q[3:]))
+        transform[:3, :3] = rotation.reshape(3, 3)
+        transform[:3, 3] = q[:3]
+        return transform
 
     def grasp_pose_world(self) -> np.ndarray:
         """4x4 ``T_world_grasp`` of the gripper's grasp site now."""
@@ -151,16 +322,14 @@ class TrialWorld:
         return transform
 
     def start_object_pose_world(self) -> np.ndarray:
-        """``T_world_object`` of the settled start state."""
-        mujoco.mj_setState(
-            self.model, self.data, self.start_state, mujoco.mjtState.mjSTATE_INTEGRATION
-        )
-        mujoco.mj_kinematics(self.model, self.data)
-        return self.object_pose_world()
+        """``T_world_object`` of the settled start state (the state now is left alone)."""
+        return self._start_object_pose.copy()
 
     def place_gripper(self, grasp_world: np.ndarray) -> None:
         """Put the grasp frame (4x4, world) at the mount: joint offsets then move from there."""
-        gripper_model.set_floating_gripper_pose(self.model, matrix_to_pose7(grasp_world), HAND)
+        pose = matrix_to_pose7(grasp_world)
+        for scene in self._scenes():
+            gripper_model.set_floating_gripper_pose(scene.model, pose, HAND)
 
     # ------------------------------------------------------------------ contacts
 
@@ -176,9 +345,10 @@ class TrialWorld:
         """Which particles are inside the object's bounding box (object frame), shape (n,)."""
         if not self.n_particles:
             return np.zeros(0, dtype=bool)
-        world_to_object = np.linalg.inv(self.object_pose_world())
-        local = self.particle_positions() @ world_to_object[:3, :3].T + world_to_object[:3, 3]
-        lower, upper = self.record.mesh.bounds
+        transform = self.object_pose_world()
+        # p_object = R^T (p_world - t), row-wise.
+        local = (self.particle_positions() - transform[:3, 3]) @ transform[:3, :3]
+        lower, upper = self._bounds
         return np.all((local >= lower) & (local <= upper), axis=1)
 
     def pad_gap(self) -> float:
@@ -190,17 +360,18 @@ class TrialWorld:
         n = d.ncon
         if n == 0:
             return {"left": 0, "right": 0, "table": 0, "other": 0, "penetration": 0.0}
-        g1, g2 = d.contact.geom1[:n], d.contact.geom2[:n]
-        dist = d.contact.dist[:n]
-        obj1, obj2 = self.is_object_geom[g1], self.is_object_geom[g2]
-        grip1, grip2 = self.is_gripper_geom[g1], self.is_gripper_geom[g2]
-        with_object = obj1 | obj2
-        left = int(np.sum(with_object & ((g1 == self.left_pad) | (g2 == self.left_pad))))
-        right = int(np.sum(with_object & ((g1 == self.right_pad) | (g2 == self.right_pad))))
-        table = int(np.sum((grip1 | grip2) & ((g1 == self.table_geom) | (g2 == self.table_geom))))
-        gripper_any = grip1 | grip2
-        other = int(np.sum(gripper_any & with_object)) - left - right
-        depth = -dist[gripper_any]
+        pairs = d.contact.geom[:n]  # (n, 2) geom ids
+        # One count per unordered pair of roles (every tick of every rollout reads this).
+        roles = self._active.geom_role[pairs]
+        counts = np.bincount(roles.min(axis=1) * _ROLES + roles.max(axis=1), minlength=_ROLES**2)
+
+        def pair(a: int, b: int) -> int:
+            return int(counts[min(a, b) * _ROLES + max(a, b)])
+
+        left, right = pair(_LEFT, _OBJECT), pair(_RIGHT, _OBJECT)
+        table = pair(_HAND, _TABLE) + pair(_LEFT, _TABLE) + pair(_RIGHT, _TABLE)
+        other = pair(_HAND, _OBJECT)
+        depth = -d.contact.dist[:n][(roles >= _HAND).any(axis=1)]
         return {
             "left": left,
             "right": right,
@@ -234,6 +405,7 @@ class TrialWorld:
 
     def open_gripper_collides(self, grasp_world: np.ndarray, depth_m: float) -> bool:
         """Does the open gripper at ``grasp_world`` overlap the object, the table or a prop?"""
+        self._activate_primary()
         m, d = self.model, self.data
         self.place_gripper(grasp_world)
         mujoco.mj_setState(m, d, self.start_state, mujoco.mjtState.mjSTATE_INTEGRATION)
@@ -249,6 +421,32 @@ class TrialWorld:
         # Contents are not obstacles: a finger may dip into a cup's "liquid".
         solid = ~(self.is_particle_geom[g1] | self.is_particle_geom[g2])
         return bool(np.any(involves_gripper & solid & (d.contact.dist[:n] < -depth_m)))
+
+
+def _check_prefix(rigid: mujoco.MjModel, full: mujoco.MjModel) -> None:
+    """The rigid model must be the contents model less its trailing particles."""
+    same = (
+        rigid.nu == full.nu
+        and rigid.nq <= full.nq
+        and rigid.nv <= full.nv
+        and all(rigid.body(b).name == full.body(b).name for b in range(rigid.nbody))
+        and all(rigid.geom(g).name == full.geom(g).name for g in range(rigid.ngeom))
+    )
+    if not same:
+        raise ModelError("the rigid and contents models of a trial world do not line up")
+
+
+def _copy_state_prefix(source: CompiledScene, target: CompiledScene) -> None:
+    """Copy time, controls and the shared prefix of qpos, qvel and warm start."""
+    s, t = source.data, target.data
+    nq = min(source.model.nq, target.model.nq)
+    nv = min(source.model.nv, target.model.nv)
+    t.time = s.time
+    t.qpos[:nq] = s.qpos[:nq]
+    t.qvel[:nv] = s.qvel[:nv]
+    t.qacc_warmstart[:nv] = s.qacc_warmstart[:nv]
+    t.ctrl[:] = s.ctrl
+    t.act[:] = s.act
 
 
 def object_to_world(world: TrialWorld, pose7_object: np.ndarray) -> np.ndarray:

@@ -42,20 +42,29 @@ def _contact_defaults(root: mjcf.RootElement, physics: PhysicsConfig) -> None:
     )
 
 
-def object_model(record: objects.ObjectRecord, config: Config = DEFAULT) -> mjcf.RootElement:
+def object_model(
+    record: objects.ObjectRecord,
+    config: Config = DEFAULT,
+    *,
+    inertial: tuple[float, np.ndarray, np.ndarray] | None = None,
+    max_hull_vertices: int | None = None,
+) -> mjcf.RootElement:
     """The object as an MJCF model: visual mesh, CoACD hull colliders, inertia from the true mesh.
 
     The body frame is the object frame. Mass and inertia are given explicitly (MuJoCo would
-    otherwise take them from the hulls, which overfill thin walls).
+    otherwise take them from the hulls, which overfill thin walls); ``inertial`` = ``(mass, com,
+    inertia about com)`` replaces the record's (a rigid load of contents). ``max_hull_vertices``
+    lets MuJoCo keep at most that many vertices of each hull (its ``maxhullvert``).
     """
     root = mjcf.RootElement(model=record.name)
     _contact_defaults(root, config.physics)
     body = root.worldbody.add("body", name="object")
-    inertia = np.asarray(record.inertia_kg_m2)
+    mass, com, inertia = inertial or (record.mass_kg, record.com_m, record.inertia_kg_m2)
+    inertia = np.asarray(inertia)
     body.add(
         "inertial",
-        pos=list(record.com_m),
-        mass=record.mass_kg,
+        pos=list(np.asarray(com, dtype=float)),
+        mass=float(mass),
         fullinertia=[
             inertia[0, 0],
             inertia[1, 1],
@@ -71,7 +80,9 @@ def object_model(record: objects.ObjectRecord, config: Config = DEFAULT) -> mjcf
         group=VISUAL_GROUP, rgba=_family_color(record.family), mass=0,
     )  # fmt: skip
     for i, hull in enumerate(record.hulls):
-        root.asset.add("mesh", name=f"hull_{i:03d}", vertex=hull.reshape(-1).tolist())
+        mesh = root.asset.add("mesh", name=f"hull_{i:03d}", vertex=hull.reshape(-1).tolist())
+        if max_hull_vertices is not None:
+            mesh.maxhullvert = max_hull_vertices
         body.add(
             "geom", name=f"hull_{i:03d}", type="mesh", mesh=f"hull_{i:03d}",
             group=COLLISION_GROUP, rgba=[0.8, 0.3, 0.3, 0.5], mass=0,
@@ -186,10 +197,13 @@ class Scene:
 
 
 def add_object(
-    arena: mjcf.RootElement, record: objects.ObjectRecord, config: Config = DEFAULT
+    arena: mjcf.RootElement, record: objects.ObjectRecord, config: Config = DEFAULT, **model_options
 ) -> str:
-    """Attach ``record`` on a free joint at the table's object spot; return its body name."""
-    prop = object_model(record, config)
+    """Attach ``record`` on a free joint at the table's object spot; return its body name.
+
+    ``model_options`` go to :func:`object_model`.
+    """
+    prop = object_model(record, config, **model_options)
     frame = arena.worldbody.attach(prop)
     frame.pos = list(OBJECT_SPOT)
     frame.add("freejoint", name="object_joint")

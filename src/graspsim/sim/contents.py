@@ -95,22 +95,55 @@ def place_contents(record: ObjectRecord, config: ContentsConfig, count: int) -> 
     return Contents(radius_m=radius, mass_kg=float(mass), positions=chosen)
 
 
+def rigid_load(record: ObjectRecord, contents: Contents) -> tuple[float, np.ndarray, np.ndarray]:
+    """``(mass, com, inertia about com)`` of the object with its contents frozen in place.
+
+    The contents as point masses ``m_p`` at their fill positions ``p_i`` (object frame), rigidly
+    attached: ``M = m_o + n m_p``, ``c = (m_o c_o + m_p sum p_i) / M`` and, by the parallel-axis
+    theorem, ``I = I_o + m_o S(c_o - c) + m_p sum S(p_i - c)`` with
+    ``S(r) = |r|^2 E - r r^T``. The fast fidelity carries this load where contents decide
+    nothing (lift, clean, push, pull).
+    """
+
+    def shift(r: np.ndarray) -> np.ndarray:
+        return float(r @ r) * np.eye(3) - np.outer(r, r)
+
+    m_o, c_o = record.mass_kg, np.asarray(record.com_m, dtype=float)
+    m_p, points = contents.mass_kg, contents.positions
+    mass = m_o + m_p * len(points)
+    com = (m_o * c_o + m_p * points.sum(axis=0)) / mass
+    inertia = np.asarray(record.inertia_kg_m2, dtype=float) + m_o * shift(c_o - com)
+    inertia = inertia + m_p * sum(shift(p - com) for p in points)
+    return float(mass), com, inertia
+
+
 def add_particles(
     arena: mjcf.RootElement,
     contents: Contents,
     offset: np.ndarray,
     rgba: tuple[float, ...] = (0.15, 0.45, 0.95, 1),
+    *,
+    joints: str = "free",
 ) -> list[str]:
-    """Add one free sphere body per particle to the arena, at ``offset + position``.
+    """Add one sphere body per particle to the arena, at ``offset + position``.
 
-    Returns the body names (``particle_000``, ...). Particles are top-level bodies because a
-    free joint must hang from the world.
+    Returns the body names (``particle_000``, ...). Particles are top-level bodies because their
+    joints must hang from the world. ``joints="free"`` gives each a free joint (6 dofs);
+    ``"slide"`` gives three world-axis slides (3 dofs): a frictionless sphere is pushed only
+    through its centre, so its spin is never excited and the two move alike, with half the dofs
+    for the solver.
     """
+    if joints not in ("free", "slide"):
+        raise ValueError(f"joints must be 'free' or 'slide', got {joints!r}")
     names = []
     for i, position in enumerate(contents.positions):
         name = f"particle_{i:03d}"
         body = arena.worldbody.add("body", name=name, pos=(offset + position).tolist())
-        body.add("freejoint", name=name)
+        if joints == "free":
+            body.add("freejoint", name=name)
+        else:
+            for axis, label in zip(np.eye(3), "xyz", strict=True):
+                body.add("joint", name=f"{name}_{label}", type="slide", axis=axis.tolist())
         body.add(
             "geom", name=name, type="sphere", size=[contents.radius_m], mass=contents.mass_kg,
             rgba=list(rgba), condim=1, priority=1,

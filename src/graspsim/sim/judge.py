@@ -13,6 +13,10 @@ Lift reasons, checked in this order:
 - ``slipped``: it moved more than ``max_slip_m`` relative to the gripper since the fingers closed;
 - ``rotated``: it turned more than ``max_rotation_deg`` relative to the gripper;
 - ``ok``: valid.
+
+``lift`` is the strict stability label (ACRONYM's and GraspGen's check). Actions are gated by a
+weaker one, *held*: the lift ended with the object between the pads, both touching it (``ok``,
+``slipped`` or ``rotated``); each action then applies its own criteria.
 """
 
 from __future__ import annotations
@@ -23,6 +27,8 @@ from typing import Any
 from graspsim.config import LiftCriteria
 
 LIFT_REASONS = ("ok", "collision", "approach_collision", "missed", "dropped", "slipped", "rotated")
+# Lift outcomes in which the object is still between the pads at the end: the gate for actions.
+HELD_REASONS = frozenset({"ok", "slipped", "rotated"})
 
 
 @dataclass(frozen=True)

@@ -66,12 +66,19 @@ def label_in_world(
     """Labels of one checked grasp (pose7, object frame) for ``lift`` and each of ``actions``.
 
     The bulk entry point (datasets call it per grasp on a world built once per object): the
-    grasp is simulated once and each action rolls out from the lifted snapshot. Returns
+    grasp is simulated once and each action rolls out from the lifted snapshot whenever the
+    object is still held (``lift_failed`` otherwise: it was not held at all). Returns
     ``{action: {"valid", "reason", "metrics"}}`` with ``lift`` first.
     """
     record = world.record
     lift = run_lift(world, pose, on_tick=on_tick)
     results = {"lift": lift.to_dict()}
+    # The lift's own slip and turn travel with every action, so users can still filter strictly.
+    strict = {
+        "lift_valid": lift.verdict.valid,
+        "lift_slip_m": lift.metrics["slip_m"],
+        "lift_rotation_deg": lift.metrics["rotation_deg"],
+    }
     for name in actions:
         if name == "lift":
             continue
@@ -79,12 +86,13 @@ def label_in_world(
             # A property of the object, whatever the grasp: nothing to pour from.
             results[name] = {"valid": False, "reason": "no_opening", "metrics": {}}
             continue
-        if not lift.verdict.valid:
+        if not lift.held:
             results[name] = {"valid": False, "reason": "lift_failed", "metrics": {}}
             continue
+        before = world.rollout_steps
         results[name] = ROLLOUTS[name](world, lift, on_tick).to_dict()
-        elapsed = world.data.time - lift.lifted_time_s
-        results[name]["metrics"]["simulated_steps"] = round(elapsed / world.model.opt.timestep)
+        results[name]["metrics"].update(strict)
+        results[name]["metrics"]["simulated_steps"] = world.rollout_steps - before
     return results
 
 

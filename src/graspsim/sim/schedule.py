@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from graspsim.assets.gripper import CLOSED_CTRL, OPEN_CTRL
 from graspsim.config import TrialConfig
@@ -81,6 +82,21 @@ class Schedule:
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         return np.asarray(self.mount), np.asarray(self.fingers)
+
+
+def target_pose_world(grasp_world: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The grasp frame (4x4, world) that a mount target ``(tx, ty, tz, rx, ry, rz)`` asks for.
+
+    Targets are offsets from the grasp pose ``grasp_world = (p, R)``: the grasp frame sits at
+    ``p + t`` turned by ``R_x(rx) R_y(ry) R_z(rz) R`` (world axes, ``rz`` first) about that point,
+    as the floating gripper's joints move it (:mod:`graspsim.assets.gripper`). Any hand that
+    tracks these poses (the arm) carries out the same schedule.
+    """
+    pose = np.eye(4)
+    turn = Rotation.from_euler("XYZ", target[3:6])  # intrinsic XYZ = R_x R_y R_z
+    pose[:3, :3] = turn.as_matrix() @ grasp_world[:3, :3]
+    pose[:3, 3] = grasp_world[:3, 3] + target[:3]
+    return pose
 
 
 def axis_vector(name: str) -> np.ndarray:

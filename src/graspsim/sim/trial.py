@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 from graspsim.assets.gripper import OPEN_CTRL
 from graspsim.frames import invert_transform, normalize_pose7
 from graspsim.scene.hand_world import TrialWorld, object_to_world
-from graspsim.sim.judge import Verdict, judge_lift
+from graspsim.sim.judge import HELD_REASONS, Verdict, judge_lift
 from graspsim.sim.schedule import Schedule, lift_schedule
 
 FrameCallback = Callable[[TrialWorld], None]
@@ -31,6 +31,7 @@ class LiftResult:
 
     verdict: Verdict
     metrics: dict[str, Any]
+    held: bool = False  # still between the pads at the end: actions may roll out
     lifted_state: np.ndarray | None = None
     lifted_mount_target: np.ndarray | None = None
     lifted_time_s: float = 0.0
@@ -159,12 +160,13 @@ def run_lift(
         metrics["rotation_deg"] = _round(turn, 3)
     metrics["stopped_early"] = stopped
     verdict = judge_lift(metrics, criteria)
-    lifted = world.get_state() if verdict.valid else None
+    held = verdict.reason in HELD_REASONS
     return LiftResult(
         verdict,
         metrics,
-        lifted_state=lifted,
-        lifted_mount_target=mount_targets[-1].copy() if verdict.valid else None,
+        held=held,
+        lifted_state=world.get_state() if held else None,
+        lifted_mount_target=mount_targets[-1].copy() if held else None,
         lifted_time_s=float(d.time),
         grasp_world=grasp_world,
         schedule=schedule,

@@ -10,18 +10,12 @@ each motion and its physical criteria. Every reason code an action can give:
 
 from __future__ import annotations
 
-from graspsim.sim.actions.base import ActionResult
-from graspsim.sim.actions.clean import run_clean
-from graspsim.sim.actions.pour import run_pour
-from graspsim.sim.actions.serve import run_serve
-from graspsim.sim.actions.slide import run_pull, run_push
+from graspsim.sim.actions.base import Action, ActionPlan, ActionResult, Trace
+from graspsim.sim.actions.clean import CLEAN
+from graspsim.sim.actions.pour import POUR
+from graspsim.sim.actions.serve import SERVE
+from graspsim.sim.actions.slide import PULL, PUSH
 
-ACTIONS = {
-    "clean": run_clean,
-    "serve": run_serve,
-    "pour": run_pour,
-    "push": run_push,
-    "pull": run_pull,
-}
+ACTIONS: dict[str, Action] = {action.name: action for action in (CLEAN, SERVE, POUR, PUSH, PULL)}
 
-__all__ = ["ACTIONS", "ActionResult"]
+__all__ = ["ACTIONS", "Action", "ActionPlan", "ActionResult", "Trace"]

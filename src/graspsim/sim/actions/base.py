@@ -1,32 +1,62 @@
-"""What every action shares: the rollout from the lifted snapshot and the trace it records.
+"""What every action shares: a plan made from the lifted state, the trace it records, its judge.
 
-An action is a scripted :class:`~graspsim.sim.schedule.Schedule` that starts where the lift
-ended (the snapshot taken by :func:`~graspsim.sim.trial.run_lift`), and a judge that reads the
-recorded :class:`Trace`. Rolling out never decides anything; judging never simulates.
+An action is three things, kept apart so that any hand can carry it out:
+
+- ``plan(world, lift) -> ActionPlan``: read the current (lifted) state and script the motion as
+  a :class:`~graspsim.sim.schedule.Schedule` of hand targets, with named ticks (``marks``) and the
+  values the judge will need (``info``);
+- a rollout that steps the schedule and records a :class:`Trace` after every tick (the floating
+  gripper's :func:`roll_out` here; the arm tracks the same targets in ``graspsim.plan``);
+- ``judge(trace, plan, world) -> ActionResult``: the criteria, read off the trace alone.
+
+Rolling out never decides anything; judging never simulates. A world is anything with the
+attributes of :class:`HandWorld` (the floating gripper's ``TrialWorld`` or the arm's world).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import mujoco
 import numpy as np
 
 from graspsim.assets.gripper import CLOSED_CTRL
+from graspsim.assets.objects import ObjectRecord
+from graspsim.config import Config
 from graspsim.scene import TABLE_TOP_Z
-from graspsim.scene.hand_world import TrialWorld
 from graspsim.sim.judge import Verdict
 from graspsim.sim.schedule import Schedule
 from graspsim.sim.trial import LiftResult
 
-TickCallback = Callable[[TrialWorld], None]
+
+class HandWorld(Protocol):
+    """What plans, traces and judges read from a world (a compiled scene with one object)."""
+
+    record: ObjectRecord
+    config: Config
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    object_body: int
+    grasp_site: int
+    is_gripper_geom: np.ndarray  # (ngeom,) bool
+
+    @property
+    def n_particles(self) -> int: ...
+    def object_pose_world(self) -> np.ndarray: ...
+    def start_object_pose_world(self) -> np.ndarray: ...
+    def contact_summary(self) -> dict[str, float]: ...
+    def particle_positions(self) -> np.ndarray: ...
+    def particles_in_object(self) -> np.ndarray: ...
+
+
+TickCallback = Callable[[Any], None]
 
 
 @dataclass
 class Trace:
-    """Per-tick observations of a rollout (world frame), stacked as arrays by :meth:`finish`."""
+    """Per-tick observations of a rollout (world frame), stacked as arrays by the judges."""
 
     object_position: list[np.ndarray] = field(default_factory=list)
     object_up: list[np.ndarray] = field(default_factory=list)
@@ -37,8 +67,17 @@ class Trace:
     gripper_table: list[int] = field(default_factory=list)
     particles_out: list[int] = field(default_factory=list)
     particles: list[np.ndarray] = field(default_factory=list)  # only the last one is kept
+    n_particles: int = 0  # particles simulated in this rollout (0: none, or not yet inserted)
+    stopped_early: bool = False  # the rollout ended once its outcome was decided
 
-    def record(self, world: TrialWorld) -> None:
+    def __len__(self) -> int:
+        return len(self.held)
+
+    def at(self, tick: int) -> int:
+        """The row of ``tick`` (a schedule tick), or the last row if the rollout stopped early."""
+        return min(tick, len(self) - 1)
+
+    def record(self, world: HandWorld) -> None:
         d = world.data
         self.object_position.append(d.xpos[world.object_body].copy())
         self.object_up.append(d.xmat[world.object_body].reshape(3, 3)[:, 2].copy())
@@ -53,6 +92,7 @@ class Trace:
         if world.n_particles:
             self.particles_out.append(int((~world.particles_in_object()).sum()))
             self.particles = [world.particle_positions().copy()]
+            self.n_particles = world.n_particles
         else:
             self.particles_out.append(0)
 
@@ -60,6 +100,31 @@ class Trace:
         """Angle between the object's +z and world +z at each tick."""
         up = np.asarray(self.object_up)
         return np.degrees(np.arccos(np.clip(up[:, 2], -1.0, 1.0)))
+
+
+StopRule = Callable[[Any, Trace, int], bool]
+
+
+@dataclass
+class ActionPlan:
+    """A scripted motion: its schedule, named ticks, and values the judge needs.
+
+    Marks with a meaning for the rollout: ``contents_on`` / ``contents_off`` (the ticks from and
+    until which contents must be simulated, where the fidelity keeps them apart; no
+    ``contents_on``: the action never needs them; no ``contents_off``: until the end) and
+    ``hold_until`` (before this tick the object must stay in the hand; default: the end).
+    ``decided`` tells, after a tick, whether the outcome can no longer change; the ``fast``
+    fidelity then stops the rollout there.
+    """
+
+    schedule: Schedule
+    marks: dict[str, int] = field(default_factory=dict)
+    info: dict[str, Any] = field(default_factory=dict)
+    decided: StopRule | None = None
+
+    def mark(self, name: str) -> None:
+        """Name the tick the schedule has reached (the next target to be appended)."""
+        self.marks[name] = len(self.schedule)
 
 
 @dataclass
@@ -71,11 +136,50 @@ class ActionResult:
         return {**self.verdict.to_dict(), "metrics": self.metrics}
 
 
-def start_from_lift(world: TrialWorld, lift: LiftResult) -> Schedule:
-    """Restore the lifted snapshot; return a schedule that begins at its mount targets, closed."""
+Planner = Callable[[HandWorld, LiftResult], ActionPlan]
+Judge = Callable[[Trace, ActionPlan, HandWorld], ActionResult]
+
+
+@dataclass(frozen=True)
+class Action:
+    """An action: its planner and judge (and, for pour, a rollout of its own)."""
+
+    name: str
+    plan: Planner
+    judge: Judge
+    run: Callable[..., ActionResult] | None = None
+
+    def __call__(
+        self, world: HandWorld, lift: LiftResult, on_tick: TickCallback | None = None
+    ) -> ActionResult:
+        """Roll the action out from the lift's snapshot with the floating gripper; judge it."""
+        if self.run is not None:
+            return self.run(world, lift, on_tick)
+        return rollout_and_judge(self.plan, self.judge, world, lift, on_tick)
+
+
+def rollout_and_judge(
+    plan: Planner,
+    judge: Judge,
+    world: HandWorld,
+    lift: LiftResult,
+    on_tick: TickCallback | None = None,
+) -> ActionResult:
+    restore_lifted(world, lift)
+    action_plan = plan(world, lift)
+    trace = roll_out(world, action_plan, on_tick)
+    return judge(trace, action_plan, world)
+
+
+def restore_lifted(world: Any, lift: LiftResult) -> None:
+    """Put the floating gripper's world back into the lift's snapshot."""
     assert lift.lifted_state is not None and lift.grasp_world is not None
     world.place_gripper(lift.grasp_world)
     world.set_state(lift.lifted_state)
+
+
+def begin_schedule(world: HandWorld, lift: LiftResult) -> Schedule:
+    """A schedule that starts at the lift's last hand target, fingers closed."""
     tick_s = world.config.trial.control_period_steps * world.model.opt.timestep
     schedule = Schedule(tick_s=tick_s)
     schedule.mount.append(np.asarray(lift.lifted_mount_target, dtype=float).copy())
@@ -83,20 +187,49 @@ def start_from_lift(world: TrialWorld, lift: LiftResult) -> Schedule:
     return schedule
 
 
-def roll_out(world: TrialWorld, schedule: Schedule, on_tick: TickCallback | None = None) -> Trace:
-    """Step the schedule from the current state, recording a :class:`Trace` after every tick."""
-    m, d = world.model, world.data
+def object_lost(world: HandWorld, reference_m: float, tolerance_m: float) -> bool:
+    """Has the object's distance from the grasp point changed by more than ``tolerance_m``?"""
+    d = world.data
+    offset = float(np.linalg.norm(d.xpos[world.object_body] - d.site_xpos[world.grasp_site]))
+    return abs(offset - reference_m) > tolerance_m
+
+
+def roll_out(world: Any, plan: ActionPlan, on_tick: TickCallback | None = None) -> Trace:
+    """Step the plan with the floating gripper, recording a :class:`Trace` after every tick.
+
+    Contents are inserted at ``contents_on`` and removed at ``contents_off`` (no-ops where the
+    world keeps them in one model). At ``fast`` fidelity the rollout ends once the outcome is
+    decided: the object left the hand before ``hold_until``, or ``plan.decided`` says so.
+    """
+    schedule, marks = plan.schedule, plan.marks
     world.last_schedule = schedule  # kept for benchmarks that replay it with bare mj_step
     mount, fingers = schedule.arrays()
     steps = world.config.trial.control_period_steps
+    fast = world.config.fidelity == "fast"
+    hold_until = marks.get("hold_until", len(schedule))
+    tolerance = world.config.lift.lost_distance_m
+    d = world.data
+    held_at = float(np.linalg.norm(d.xpos[world.object_body] - d.site_xpos[world.grasp_site]))
     trace = Trace()
     for tick in range(len(schedule)):
+        if tick == marks.get("contents_on", -1):
+            world.insert_contents()
+        if tick == marks.get("contents_off", -1):
+            world.remove_contents()
+        m, d = world.model, world.data
         d.ctrl[world.mount_actuators] = mount[tick]
         d.ctrl[world.finger_actuators] = fingers[tick]
         mujoco.mj_step(m, d, nstep=steps)
+        world.rollout_steps += steps
         trace.record(world)
         if on_tick is not None:
             on_tick(world)
+        if fast and (
+            (tick < hold_until and object_lost(world, held_at, tolerance))
+            or (plan.decided is not None and plan.decided(world, trace, tick))
+        ):
+            trace.stopped_early = tick < len(schedule) - 1
+            break
     return trace
 
 
@@ -108,7 +241,7 @@ def withdraw(schedule: Schedule, lift: LiftResult, distance_m: float, speed_m_s:
     schedule.move(back, travel_time(distance_m, speed_m_s))
 
 
-def lowest_point_height(world: TrialWorld) -> float:
+def lowest_point_height(world: HandWorld) -> float:
     """Height of the object's lowest point above the table top, in the current state.
 
     The lowest point of a mesh is a vertex of its convex hull, so only those are transformed.

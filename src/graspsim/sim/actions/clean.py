@@ -16,15 +16,16 @@ import numpy as np
 
 from graspsim.assets.gripper import OPEN_CTRL
 from graspsim.scene import BIN_CENTER
-from graspsim.scene.hand_world import TrialWorld
 from graspsim.scene.kitchen import BIN_HALF_SIZE
 from graspsim.sim.actions.base import (
+    Action,
+    ActionPlan,
     ActionResult,
-    TickCallback,
+    HandWorld,
+    Trace,
+    begin_schedule,
     lowest_point_height,
-    roll_out,
     rounded,
-    start_from_lift,
     travel_time,
     withdraw,
 )
@@ -38,11 +39,10 @@ def inside_bin(position: np.ndarray) -> bool:
     return bool(abs(offset[0]) <= hx and abs(offset[1]) <= hy and 0.0 <= offset[2] <= 2 * hz)
 
 
-def run_clean(
-    world: TrialWorld, lift: LiftResult, on_tick: TickCallback | None = None
-) -> ActionResult:
+def plan_clean(world: HandWorld, lift: LiftResult) -> ActionPlan:
     settings = world.config.actions
-    schedule = start_from_lift(world, lift)
+    plan = ActionPlan(begin_schedule(world, lift))
+    schedule = plan.schedule
     centre = world.data.xipos[world.object_body].copy()  # centre of mass, world
     rise = max(0.0, 2 * BIN_HALF_SIZE[2] + settings.clean_clearance_m - lowest_point_height(world))
     schedule.move(np.array([0, 0, rise, 0, 0, 0]), travel_time(rise, settings.move_speed_m_s))
@@ -50,21 +50,27 @@ def run_clean(
     travel[:2] = BIN_CENTER[:2] - centre[:2]
     schedule.move(travel, travel_time(float(np.linalg.norm(travel[:2])), settings.move_speed_m_s))
     schedule.hold(settings.settle_s)
-    arrival = len(schedule)
+    plan.mark("release")
+    plan.mark("hold_until")
     schedule.hold(settings.release_wait_s, fingers=OPEN_CTRL)
     withdraw(schedule, lift, settings.withdraw_distance_m, settings.move_speed_m_s)
-    trace = roll_out(world, schedule, on_tick)
+    return plan
 
+
+def judge_clean(trace: Trace, plan: ActionPlan, world: HandWorld) -> ActionResult:
     final = np.asarray(trace.object_position[-1])
     metrics = {
         "final_position_m": [rounded(v, 4) for v in final],
         "in_bin": inside_bin(final),
         "released": not trace.touching[-1],
     }
-    if not trace.held[arrival - 1]:
+    if not trace.held[trace.at(plan.marks["release"] - 1)]:
         return ActionResult(Verdict(False, "dropped"), metrics)
     if not metrics["released"]:
         return ActionResult(Verdict(False, "not_released"), metrics)
     if not metrics["in_bin"]:
         return ActionResult(Verdict(False, "missed_target"), metrics)
     return ActionResult(Verdict(True, "ok"), metrics)
+
+
+CLEAN = Action("clean", plan_clean, judge_clean)

@@ -1,22 +1,32 @@
-"""``pour``: carry the object over the target glass and tilt it past 100 degrees.
+"""``pour``: carry the object over the target glass and tip it over, aimed like a person would.
 
 Motion (world frame, from the lifted snapshot): rise until the object's lowest point clears the
-glass rim; travel, turning about the vertical so that the tilt axis, horizontal and across the
-fingers' closing axis (:func:`pour_turn`), lies along world x, to the spot from which, once
-tilted by ``pour_tilt_deg`` about world x, the opening's centre sits ``pour_height_above_rim_m``
-above the glass's centre; tilt there over ``pour_tilt_duration_s``; hold ``pour_pause_s``.
+glass rim; travel, turning about the vertical so that the tilt axis (horizontal, see
+:func:`tilt_axis`) lies along world x, to the spot from which, once tilted by ``pour_tilt_deg``
+about world x, the opening's centre sits ``pour_height_above_rim_m`` above the glass's centre;
+tilt there over ``pour_tilt_duration_s``; hold ``pour_pause_s``.
 
-With ``R = R_x(-+tilt) R_z(yaw)``, ``g`` the grasp point and ``o`` the opening centre before the
+With ``R = R_x(tilt) R_z(yaw)``, ``g`` the grasp point and ``o`` the opening centre before the
 turn, the grasp point must end at ``g* = p* - R (o - g)`` for the opening to end at ``p*``.
+
+Aim. A tilt about one axis can go either way; the two senses end in the same pose at 180
+degrees but pour along different paths. The planned sense keeps the hand above the stream: of
+the two, the one in which, at ``aim_check_deg`` of tilt, the palm stands higher above the mouth
+(:func:`tilt_sense`). If that pour misses the glass (and the grasp is neither dropped nor
+blocking the mouth), it is rolled out once more from the lifted snapshot in the mirrored sense;
+``metrics["mirrored"]`` says which was used.
 
 Criteria, in order:
 
 - ``no_opening``: the object has none (a plate): nothing is simulated;
-- ``dropped``: at the end the pads no longer both hold the object;
-- ``blocked_opening``: some gripper geometry at the grasp pose (as held after the lift) lies in
-  the opening's clearance volume, a cylinder over the opening along its normal of radius
-  ``outer rim radius + clearance_margin_m`` and height ``clearance_height_m``. Particles alone do
-  not show this: a hand across a can's lid still lets them out past the pads;
+- ``blocked_opening``: some gripper geometry at the grasp pose (as held after the lift) lies over
+  the open mouth: inside the cylinder of radius ``inner radius - mouth_inset_m`` along the
+  opening's normal, from the rim plane up to ``clearance_height_m``. Geometry beside the outer
+  wall, at any height, does not block. Particles alone do not show this: a hand across a can's
+  lid still lets them out past the pads. It is a property of the grasp, decided before the
+  motion, so it comes before what the motion shows;
+- ``dropped``: at the end the pads no longer both hold the object (``drop_tilt_deg``: the tilt
+  from which on they never held it again);
 - ``missed_target``: fewer than ``pour_min_fraction`` of the particles landed in the glass;
 - ``ok``.
 """
@@ -28,17 +38,22 @@ import functools
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from graspsim.assets.gripper import PALM_BEHIND_GRASP_M
 from graspsim.assets.objects import get_object
 from graspsim.scene import TABLE_TOP_Z, TARGET_GLASS_CENTER
-from graspsim.scene.hand_world import TrialWorld
 from graspsim.scene.kitchen import TARGET_GLASS_OBJECT
 from graspsim.sim.actions.base import (
+    Action,
+    ActionPlan,
     ActionResult,
+    HandWorld,
     TickCallback,
+    Trace,
+    begin_schedule,
     lowest_point_height,
-    roll_out,
+    restore_lifted,
+    rollout_and_judge,
     rounded,
-    start_from_lift,
     travel_time,
 )
 from graspsim.sim.judge import Verdict
@@ -53,7 +68,7 @@ def target_glass() -> tuple[float, float]:
     return record.opening.inner_radius_m, record.opening.center_m[2]
 
 
-def opening_world(world: TrialWorld) -> tuple[np.ndarray, np.ndarray]:
+def opening_world(world: HandWorld) -> tuple[np.ndarray, np.ndarray]:
     """The opening's centre and normal in world, in the current state."""
     opening = world.record.opening
     assert opening is not None
@@ -62,7 +77,7 @@ def opening_world(world: TrialWorld) -> tuple[np.ndarray, np.ndarray]:
     return centre, transform[:3, :3] @ np.asarray(opening.normal)
 
 
-def gripper_points_object_frame(world: TrialWorld, per_axis: int = 5) -> np.ndarray:
+def gripper_points_object_frame(world: HandWorld, per_axis: int = 5) -> np.ndarray:
     """Points filling every gripper collision box, in the object frame, in the current state."""
     m, d = world.model, world.data
     world_to_object = np.linalg.inv(world.object_pose_world())
@@ -77,8 +92,8 @@ def gripper_points_object_frame(world: TrialWorld, per_axis: int = 5) -> np.ndar
     return stacked @ world_to_object[:3, :3].T + world_to_object[:3, 3]
 
 
-def blocks_opening(world: TrialWorld, margin_m: float, height_m: float) -> bool:
-    """Does gripper geometry lie in the clearance cylinder over the opening (object frame)?"""
+def blocks_opening(world: HandWorld, inset_m: float, height_m: float) -> bool:
+    """Does gripper geometry lie over the open mouth (object frame; see the module docstring)?"""
     opening = world.record.opening
     assert opening is not None
     points = gripper_points_object_frame(world)
@@ -86,7 +101,8 @@ def blocks_opening(world: TrialWorld, margin_m: float, height_m: float) -> bool:
     relative = points - np.asarray(opening.center_m)
     along = relative @ axis
     radial = np.linalg.norm(relative - np.outer(along, axis), axis=1)
-    inside = (along >= -1e-3) & (along <= height_m) & (radial <= opening.outer_radius_m + margin_m)
+    radius = max(opening.inner_radius_m - inset_m, 0.0)
+    inside = (along >= -1e-3) & (along <= height_m) & (radial <= radius)
     return bool(inside.any())
 
 
@@ -98,15 +114,14 @@ def particles_in_glass(positions: np.ndarray) -> np.ndarray:
     return (radial <= inner_radius) & (height >= 0) & (height <= rim_height)
 
 
-def pour_turn(world: TrialWorld, opening: np.ndarray) -> tuple[float, float]:
-    """``(yaw, sign)``: the turn about the vertical, then the tilt direction about world x.
+def tilt_axis(world: HandWorld, opening: np.ndarray) -> np.ndarray:
+    """The horizontal axis (world, unit) the object is tipped about.
 
-    The tilt axis is horizontal. For an opening well off the object's centre of mass (a can's
-    mouth by its rim: offset above half the opening radius) it is across that offset, so the
-    mouth goes down first. Otherwise it is across the fingers' closing axis ``c`` (along
-    ``c x z``): tilting a heavy mug about the closing axis itself would leave its weight to the
-    pads' torsional friction, and it would turn in the grip. ``yaw`` brings the tilt axis onto
-    world x; the top then tilts towards ``sign * y``.
+    For an opening well off the object's centre of mass (a can's mouth by its rim: offset above
+    half the opening radius) it is across that offset, so the mouth goes over the edge first.
+    Otherwise it is across the fingers' closing axis ``c`` (along ``c x z``): tipping a heavy mug
+    about the closing axis itself would leave its weight to the pads' torsional friction, and it
+    would turn in the grip.
     """
     assert world.record.opening is not None
     offset = opening - world.data.xipos[world.object_body]
@@ -118,27 +133,56 @@ def pour_turn(world: TrialWorld, opening: np.ndarray) -> tuple[float, float]:
         axis = np.cross(closing, [0.0, 0.0, 1.0])
         if np.linalg.norm(axis) < 0.3:  # closing nearly vertical: any horizontal axis will do
             axis = np.array([1.0, 0.0, 0.0])
-    yaw = -float(np.arctan2(axis[1], axis[0]))  # turns ``axis`` onto +x
-    turned = Rotation.from_euler("z", yaw).apply(offset)
-    sign = -1.0 if turned[1] < -1e-3 else 1.0
-    return yaw, sign
+    return axis / np.linalg.norm(axis)
 
 
-def run_pour(
-    world: TrialWorld, lift: LiftResult, on_tick: TickCallback | None = None
-) -> ActionResult:
-    """Roll the pour out from the lifted snapshot and judge it (module docstring)."""
+def _turn(yaw: float, tilt_rad: float) -> Rotation:
+    """``R = R_x(tilt) R_z(yaw)``: the mount turns about the vertical first, then tips."""
+    return Rotation.from_euler("x", tilt_rad) * Rotation.from_euler("z", yaw)
+
+
+def tilt_sense(world: HandWorld, yaw: float, opening: np.ndarray, check_deg: float) -> float:
+    """+1 or -1: the sense of the tilt about world x that keeps the palm above the mouth.
+
+    Both senses are evaluated at ``check_deg`` of tilt, rotating the mouth ``o`` and the palm
+    ``h = g - PALM_BEHIND_GRASP_M a`` (``a`` the approach axis) about the grasp point ``g``; the
+    sense with the larger ``h_z - o_z`` wins. On a tie (within 5 mm: the hand rolls about its
+    own approach axis) the mouth-leading sense wins, the one that lowers the mouth first.
+    """
+    grasp = world.data.site_xpos[world.grasp_site]
+    approach = world.data.site_xmat[world.grasp_site].reshape(3, 3)[:, 2]
+    palm = -PALM_BEHIND_GRASP_M * approach
+    mouth = opening - grasp
+    clearance = {}
+    for sense in (1.0, -1.0):
+        turn = _turn(yaw, sense * np.radians(check_deg))
+        clearance[sense] = turn.apply(palm)[2] - turn.apply(mouth)[2]
+    if abs(clearance[1.0] - clearance[-1.0]) > 0.005:
+        return max(clearance, key=clearance.get)
+    lowered = {sense: _turn(yaw, sense * np.radians(check_deg)).apply(mouth)[2]
+               for sense in (1.0, -1.0)}  # fmt: skip
+    return min(lowered, key=lowered.get)
+
+
+def plan_pour(world: HandWorld, lift: LiftResult, mirrored: bool = False) -> ActionPlan:
+    """The pour from the current (lifted) state; ``mirrored`` tips the other way."""
     settings = world.config.actions
-    if world.record.opening is None:
-        return ActionResult(Verdict(False, "no_opening"), {})
-    schedule = start_from_lift(world, lift)
-    blocked = blocks_opening(world, settings.clearance_margin_m, settings.clearance_height_m)
+    plan = ActionPlan(begin_schedule(world, lift))
+    schedule = plan.schedule
+    plan.info["blocked"] = blocks_opening(
+        world, settings.mouth_inset_m, settings.clearance_height_m
+    )
     grasp = world.data.site_xpos[world.grasp_site].copy()
     opening, _ = opening_world(world)
 
-    yaw, sign = pour_turn(world, opening)
-    tilt = -sign * np.radians(settings.pour_tilt_deg)
-    turn = Rotation.from_euler("x", tilt) * Rotation.from_euler("z", yaw)
+    axis = tilt_axis(world, opening)
+    yaw = -float(np.arctan2(axis[1], axis[0]))  # turns ``axis`` onto +x
+    sense = tilt_sense(world, yaw, opening, settings.aim_check_deg)
+    if mirrored:
+        sense = -sense
+    plan.info["mirrored"] = mirrored
+    tilt = sense * np.radians(settings.pour_tilt_deg)
+    turn = _turn(yaw, tilt)
     _, rim_height = target_glass()
     target_opening = TARGET_GLASS_CENTER + [0, 0, rim_height + settings.pour_height_above_rim_m]
     grasp_end = target_opening - turn.apply(opening - grasp)
@@ -149,31 +193,99 @@ def run_pour(
     schedule.move(np.array([0, 0, rise, 0, 0, 0]), travel_time(rise, speed))
     travel = np.zeros(6)
     travel[:2] = grasp_end[:2] - grasp[:2]
-    travel[5] = yaw  # turn an off-centre mouth (a can's) towards the glass on the way
+    travel[5] = yaw  # turn the tilt axis onto world x on the way
     schedule.move(travel, travel_time(float(np.linalg.norm(travel[:2])), speed))
+    plan.mark("tilt")
+    plan.mark("contents_on")  # upright and still until here: the contents only ride along
     tilt_move = np.zeros(6)
     tilt_move[2] = grasp_end[2] - (grasp[2] + rise)
     tilt_move[3] = tilt
     schedule.move(tilt_move, settings.pour_tilt_duration_s)
+    plan.mark("pause")
     schedule.hold(settings.pour_pause_s)
-    trace = roll_out(world, schedule, on_tick)
+    plan.decided = _ParticlesSettled(plan.marks["pause"], schedule.tick_s)
+    return plan
 
-    poured = int(particles_in_glass(trace.particles[-1]).sum()) if world.n_particles else 0
-    fraction = poured / world.n_particles if world.n_particles else 0.0
-    held = bool(trace.held[-1])
+
+class _ParticlesSettled:
+    """Decided, once the tilt is over, when the count in the glass can no longer cross the
+    threshold. A particle is *in* when it lies inside the glass and cannot climb above its rim
+    any more (energy bound ``z + v^2 / 2g < rim``), *out* when it lies outside the glass's
+    footprint under that bound or is at rest elsewhere (inside the object, on the hand): it can
+    never get in. Decided when the particles in reach the threshold, or when those in plus those
+    not yet out fall short of it."""
+
+    def __init__(self, from_tick: int, tick_s: float) -> None:
+        self.from_tick, self.tick_s = from_tick, tick_s
+        self.previous: np.ndarray | None = None
+
+    def __call__(self, world: HandWorld, trace: Trace, tick: int) -> bool:
+        n = world.n_particles
+        if not n:
+            return False
+        positions = world.particle_positions().copy()
+        previous, self.previous = self.previous, positions
+        if tick < self.from_tick or previous is None:
+            return False
+        speed = np.linalg.norm(positions - previous, axis=1) / self.tick_s
+        _, rim_height = target_glass()
+        gravity = float(np.linalg.norm(world.model.opt.gravity))
+        trapped = positions[:, 2] - TABLE_TOP_Z + speed**2 / (2 * gravity) < rim_height
+        in_glass = particles_in_glass(positions)
+        inside = trapped & in_glass
+        out = (trapped & ~in_glass) | (~in_glass & (speed < world.config.fast.rest_speed_m_s))
+        need = np.ceil(world.config.actions.pour_min_fraction * n - 1e-9)
+        return bool(inside.sum() >= need or n - out.sum() < need)
+
+
+def judge_pour(trace: Trace, plan: ActionPlan, world: HandWorld) -> ActionResult:
+    settings = world.config.actions
+    n = trace.n_particles
+    poured = int(particles_in_glass(trace.particles[-1]).sum()) if n else 0
+    fraction = poured / n if n else 0.0
+    held = np.asarray(trace.held)
+    tilts = trace.tilt_deg()
+    kept = np.flatnonzero(held)
+    drop_tick = (kept[-1] + 1 if len(kept) else 0) if not held[-1] else None
     metrics = {
-        "tilt_deg": rounded(trace.tilt_deg().max(), 2),
-        "particles": world.n_particles,
+        "tilt_deg": rounded(tilts.max(), 2),
+        "particles": n,
         "particles_poured": poured,
         "particles_spilled": int(trace.particles_out[-1]) - poured,
         "poured_fraction": rounded(fraction, 3),
-        "blocked_opening": blocked,
-        "held": held,
+        "blocked_opening": bool(plan.info["blocked"]),
+        "mirrored": bool(plan.info["mirrored"]),
+        "held": bool(held[-1]),
+        # the tilt from which on the pads never again both held it (NaN: still held at the end)
+        "drop_tilt_deg": float("nan") if drop_tick is None else rounded(tilts[drop_tick], 2),
     }
-    if not held:
-        return ActionResult(Verdict(False, "dropped"), metrics)
-    if blocked:
+    if metrics["blocked_opening"]:
         return ActionResult(Verdict(False, "blocked_opening"), metrics)
+    if not metrics["held"]:
+        return ActionResult(Verdict(False, "dropped"), metrics)
     if fraction < settings.pour_min_fraction:
         return ActionResult(Verdict(False, "missed_target"), metrics)
     return ActionResult(Verdict(True, "ok"), metrics)
+
+
+def run_pour(
+    world: HandWorld, lift: LiftResult, on_tick: TickCallback | None = None
+) -> ActionResult:
+    """Pour in the planned sense; if that misses the glass, once more in the mirrored sense."""
+    if world.record.opening is None:
+        return ActionResult(Verdict(False, "no_opening"), {})
+    if world.config.fidelity == "fast":
+        restore_lifted(world, lift)
+        if blocks_opening(world, world.config.actions.mouth_inset_m,
+                          world.config.actions.clearance_height_m):  # fmt: skip
+            # Decided by the grasp before any motion: nothing to simulate.
+            metrics = {"blocked_opening": True, "mirrored": False, "simulated": False}
+            return ActionResult(Verdict(False, "blocked_opening"), metrics)
+    result = rollout_and_judge(plan_pour, judge_pour, world, lift, on_tick)
+    if result.verdict.reason != "missed_target":
+        return result
+    mirrored = functools.partial(plan_pour, mirrored=True)
+    return rollout_and_judge(mirrored, judge_pour, world, lift, on_tick)
+
+
+POUR = Action("pour", plan_pour, judge_pour, run=run_pour)

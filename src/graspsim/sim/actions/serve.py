@@ -18,14 +18,15 @@ from __future__ import annotations
 import numpy as np
 
 from graspsim.assets.gripper import OPEN_CTRL
-from graspsim.scene.hand_world import TrialWorld
 from graspsim.sim.actions.base import (
+    Action,
+    ActionPlan,
     ActionResult,
-    TickCallback,
+    HandWorld,
+    Trace,
+    begin_schedule,
     lowest_point_height,
-    roll_out,
     rounded,
-    start_from_lift,
     travel_time,
     withdraw,
 )
@@ -33,38 +34,51 @@ from graspsim.sim.judge import Verdict
 from graspsim.sim.trial import LiftResult
 
 
-def run_serve(
-    world: TrialWorld, lift: LiftResult, on_tick: TickCallback | None = None
-) -> ActionResult:
+def plan_serve(world: HandWorld, lift: LiftResult) -> ActionPlan:
     settings = world.config.actions
     start_spot = world.start_object_pose_world()[:3, 3]
-    target = start_spot[:2] + np.asarray(settings.serve_offset_m)
-    schedule = start_from_lift(world, lift)
+    plan = ActionPlan(begin_schedule(world, lift), decided=_spilled)
+    plan.info["target_xy"] = start_spot[:2] + np.asarray(settings.serve_offset_m)
+    plan.mark("contents_on")
+    schedule = plan.schedule
     carry = np.zeros(6)
     carry[:2] = settings.serve_offset_m
     carry[2] = settings.serve_rise_m
     schedule.move(carry, settings.serve_carry_s)
+    # Spills come from the carry's accelerations; where the fidelity keeps contents apart
+    # (fast), they ride along no further (docs/benchmarks.md: how often labels still agree).
+    plan.mark("contents_off")
     descend = lowest_point_height(world) + settings.serve_rise_m - 0.001
     schedule.move(np.array([0, 0, -descend, 0, 0, 0]), travel_time(descend, 0.2))
     schedule.hold(settings.settle_s)
-    release = len(schedule)
+    plan.mark("release")
+    plan.mark("hold_until")
     schedule.hold(0.4, fingers=OPEN_CTRL)
-    withdraw_start = len(schedule)
+    plan.mark("withdraw")
     withdraw(schedule, lift, settings.withdraw_distance_m, 0.2)
     schedule.hold(settings.settle_s)
-    trace = roll_out(world, schedule, on_tick)
+    return plan
 
+
+def _spilled(world: HandWorld, trace: Trace, tick: int) -> bool:
+    """Decided: more particles left the object than may before the release."""
+    return trace.particles_out[-1] > world.config.actions.serve_max_spilled
+
+
+def judge_serve(trace: Trace, plan: ActionPlan, world: HandWorld) -> ActionResult:
+    settings = world.config.actions
+    release, withdraw_start = plan.marks["release"], plan.marks["withdraw"]
     objects = np.asarray(trace.object_position)
-    spilled = int(np.max(trace.particles_out[:release])) if world.n_particles else 0
-    drag = float(np.linalg.norm(objects[-1] - objects[withdraw_start - 1]))
+    spilled = int(np.max(trace.particles_out[:release])) if trace.n_particles else 0
+    drag = float(np.linalg.norm(objects[-1] - objects[trace.at(withdraw_start - 1)]))
     metrics = {
-        "particles": world.n_particles,
+        "particles": trace.n_particles,
         "particles_spilled": spilled,
-        "target_error_m": rounded(float(np.linalg.norm(objects[-1][:2] - target))),
+        "target_error_m": rounded(float(np.linalg.norm(objects[-1][:2] - plan.info["target_xy"]))),
         "tilt_deg": rounded(float(trace.tilt_deg()[-1]), 2),
         "drag_m": rounded(drag),
     }
-    if not trace.held[release - 1]:
+    if not trace.held[trace.at(release - 1)]:
         return ActionResult(Verdict(False, "dropped"), metrics)
     if spilled > settings.serve_max_spilled:
         return ActionResult(Verdict(False, "spilled"), metrics)
@@ -75,3 +89,6 @@ def run_serve(
     if drag > settings.serve_max_drag_m:
         return ActionResult(Verdict(False, "dragged"), metrics)
     return ActionResult(Verdict(True, "ok"), metrics)
+
+
+SERVE = Action("serve", plan_serve, judge_serve)

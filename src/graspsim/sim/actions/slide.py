@@ -12,27 +12,30 @@ and ``d = +x``: away from the robot, which stands at the table's -x side.
 
 Criteria, in order: ``dropped`` (the pads no longer hold it at the end), ``collision`` (any
 gripper geometry touched the table), ``slipped`` (horizontal tracking error between object and
-hand above ``max_tracking_error_m`` at any tick), ``toppled`` (tilt above ``max_tilt_deg``),
-``lifted_off`` (its lowest point within ``table_contact_tolerance_m`` of the table in fewer
-than ``min_table_contact_fraction`` of the sliding ticks; a held object chatters by tenths of a
-millimetre as it slides, so contact is read as height, not as an instantaneous contact),
-``collision`` (something stopped the motion: the object travelled less than
-``min_travel_fraction`` of the distance, e.g. the hand ran into the bin), ``ok``.
+hand above ``max_tracking_error_m`` at any tick), ``toppled`` (it turned more than
+``max_tilt_deg`` away from how it stood when the slide began: a bowl held tilted in a rim pinch
+is not toppled, one that tips over while sliding is), ``lifted_off`` (its lowest point within
+``table_contact_tolerance_m`` of the table in fewer than ``min_table_contact_fraction`` of the
+sliding ticks; a held object chatters by tenths of a millimetre as it slides, so contact is
+read as height, not as an instantaneous contact), ``collision`` (something stopped the motion:
+the object travelled less than ``min_travel_fraction`` of the distance, e.g. the hand ran into
+the bin), ``ok``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from graspsim.scene.hand_world import TrialWorld
 from graspsim.sim.actions.base import (
+    Action,
+    ActionPlan,
     ActionResult,
-    TickCallback,
+    HandWorld,
+    Trace,
+    begin_schedule,
     horizontal_direction,
     lowest_point_height,
-    roll_out,
     rounded,
-    start_from_lift,
     travel_time,
 )
 from graspsim.sim.judge import Verdict
@@ -41,42 +44,44 @@ from graspsim.sim.trial import LiftResult
 AWAY_FROM_ROBOT = np.array([1.0, 0.0, 0.0])
 
 
-def slide_direction(
-    world: TrialWorld, lift: LiftResult, sign: float, min_norm: float
-) -> np.ndarray:
+def slide_direction(lift: LiftResult, sign: float, min_norm: float) -> np.ndarray:
     assert lift.grasp_world is not None
     return sign * horizontal_direction(lift.grasp_world[:3, 2], AWAY_FROM_ROBOT, min_norm)
 
 
-def run_slide(
-    world: TrialWorld, lift: LiftResult, sign: float, on_tick: TickCallback | None = None
-) -> ActionResult:
+def plan_slide(world: HandWorld, lift: LiftResult, sign: float) -> ActionPlan:
     """``sign = +1`` pushes, ``-1`` pulls."""
     settings = world.config.actions
-    schedule = start_from_lift(world, lift)
+    plan = ActionPlan(begin_schedule(world, lift))
+    schedule = plan.schedule
     min_norm = float(np.sin(np.radians(settings.vertical_approach_deg)))
-    direction = slide_direction(world, lift, sign, min_norm)
+    direction = slide_direction(lift, sign, min_norm)
+    plan.info["direction"] = direction
     descend = lowest_point_height(world) + settings.slide_press_m
     schedule.move(np.array([0, 0, -descend, 0, 0, 0]), travel_time(descend, 0.2))
     schedule.hold(settings.settle_s)
-    slide_start = len(schedule)
+    plan.mark("slide")
     move = np.zeros(6)
     move[:3] = direction * settings.slide_distance_m
     schedule.move(move, settings.slide_duration_s)
     schedule.hold(settings.settle_s)
-    trace = roll_out(world, schedule, on_tick)
+    return plan
 
-    first = slide_start - 1  # the trace row after the tick before the slide
+
+def judge_slide(trace: Trace, plan: ActionPlan, world: HandWorld) -> ActionResult:
+    settings = world.config.actions
+    first = trace.at(plan.marks["slide"] - 1)  # the row after the tick before the slide
     objects = np.asarray(trace.object_position)[first:]
     hands = np.asarray(trace.grasp_position)[first:]
     error = np.linalg.norm(((objects - objects[0]) - (hands - hands[0]))[:, :2], axis=1)
     on_table = np.asarray(trace.object_on_table)[first:]
+    ups = np.asarray(trace.object_up)[first:]
     table_hits = int(np.max(trace.gripper_table))
     metrics = {
-        "direction": [rounded(v, 4) for v in direction],
+        "direction": [rounded(v, 4) for v in plan.info["direction"]],
         "object_travel_m": rounded(float(np.linalg.norm((objects[-1] - objects[0])[:2]))),
         "tracking_error_m": rounded(float(error.max())),
-        "tilt_deg": rounded(float(trace.tilt_deg()[first:].max()), 2),
+        "tilt_deg": rounded(float(np.degrees(np.arccos(np.clip(ups @ ups[0], -1, 1))).max()), 2),
         "table_contact_fraction": rounded(float(on_table.mean()), 3),
         "gripper_table_contacts": table_hits,
     }
@@ -95,9 +100,13 @@ def run_slide(
     return ActionResult(Verdict(True, "ok"), metrics)
 
 
-def run_push(world: TrialWorld, lift: LiftResult, on_tick: TickCallback | None = None):
-    return run_slide(world, lift, +1.0, on_tick)
+def plan_push(world: HandWorld, lift: LiftResult) -> ActionPlan:
+    return plan_slide(world, lift, +1.0)
 
 
-def run_pull(world: TrialWorld, lift: LiftResult, on_tick: TickCallback | None = None):
-    return run_slide(world, lift, -1.0, on_tick)
+def plan_pull(world: HandWorld, lift: LiftResult) -> ActionPlan:
+    return plan_slide(world, lift, -1.0)
+
+
+PUSH = Action("push", plan_push, judge_slide)
+PULL = Action("pull", plan_pull, judge_slide)
