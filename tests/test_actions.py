@@ -132,11 +132,13 @@ def test_all_means_the_five_actions():
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("fidelity", ["fast", "reference"])
 @pytest.mark.parametrize("case", list(SANITY))
-def test_sanity_suite(case):
+def test_sanity_suite(case, fidelity):
     name, pose, expected = SANITY[case]
     actions = [a for a in expected if a != "lift"]
-    _check(_labels(name, pose, actions), expected)
+    config = dataclasses.replace(DEFAULT, fidelity=fidelity)
+    _check(_labels(name, pose, actions, config), expected)
 
 
 @pytest.mark.slow

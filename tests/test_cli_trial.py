@@ -79,9 +79,18 @@ def test_video_is_an_h264_mp4_of_the_rollout(tmp_path, capsys):
     assert abs(frames[0].astype(float) - frames[-1].astype(float)).mean() > 1  # it moves
 
 
-def test_bench_reports_its_ratio(capsys):
-    assert main(["bench", "--trials", "4", "--json"]) == 0
+def test_bench_reports_both_fidelities_and_their_ratios(capsys):
+    argv = ["bench", "--section", "labelling", "--object", "coke_can", "--trials", "2", "--json"]
+    assert main(argv) == 0
     figures = json.loads(capsys.readouterr().out)
-    for key in ("trials_per_s", "trial_steps_per_s", "raw_steps_per_s", "overhead_ratio"):
-        assert figures[key] > 0
-    assert figures["trials"] == 4
+    for key in ("lift_trials_per_s", "lift_trials_per_s_reference", "lift_speedup",
+                "overhead_ratio", "labelled_grasps_per_s", "labelled_grasps_per_s_reference",
+                "labelled_speedup", "workers_2_speedup"):  # fmt: skip
+        assert figures[key] > 0, key
+    assert figures["lift_trials"] == 2 and figures["labels_compared"] == 2 * 6
+    assert 0 <= figures["label_agreement"] <= 1
+
+
+def test_bench_refuses_an_unknown_section(capsys):
+    assert main(["bench", "--section", "juggling"]) == 2
+    assert capsys.readouterr().err.startswith("error: unknown bench section")

@@ -13,20 +13,27 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-# name -> module with ``run(object_name, *, trials, seed) -> dict``, in report order.
+from graspsim.errors import InputError
+
+# name -> module with ``run(object_name, *, trials, seed) -> dict``, in report order
+# (``object_name``: one name, a comma list, or None for the section's own default).
 SECTIONS: dict[str, str] = {
     "labelling": "graspsim.bench.labelling",
 }
 
 
 def run_bench(
-    object_name: str = "coke_can",
+    object_name: str | None = None,
     *,
-    trials: int = 40,
+    trials: int = 12,
     seed: int = 0,
     sections: tuple[str, ...] | None = None,
 ) -> dict[str, Any]:
     """Run the asked sections (default: all) and merge their figures."""
+    unknown = [name for name in sections or () if name not in SECTIONS]
+    if unknown:
+        choices = ", ".join(SECTIONS)
+        raise InputError(f"unknown bench section {unknown[0]!r} (choose from {choices})")
     figures: dict[str, Any] = {}
     for name in sections or tuple(SECTIONS):
         module = importlib.import_module(SECTIONS[name])

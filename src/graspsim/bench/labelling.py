@@ -1,22 +1,28 @@
-"""Labelling throughput: lift trials and action rollouts against raw ``mj_step`` of the scene.
+"""Labelling throughput: fast against reference fidelity on the same grasps, in one run.
 
-Every figure is measured in one run on one compiled model, each trial and its raw replay back to
-back, so the ratio is meaningful on a shared, noisy machine where absolute rates are not:
+For each object (default: the coke can, the classic mug and the tumbler, the three objects
+whose labelling time opened issue 6), antipodal grasps are sampled once and then, grasp by
+grasp, labelled at both fidelities back to back, so that a shared machine's drifting load
+weighs on both sides of every ratio alike. Times are process (CPU) times.
 
-- ``trials_per_s``: lift trials per second of wall time (full trial code: checks, early stops);
-- ``trial_steps_per_s``: physics steps those trials simulated, per second;
-- ``raw_steps_per_s``: the same model stepped by bare ``mj_step(nstep=k)`` calls over the very
-  control sequences the trials used (from the same start states), with no checks at all;
-- ``overhead_ratio = trial_steps_per_s / raw_steps_per_s`` (1.0 = the trial is physics-bound);
-- ``labelled_grasps_per_s``: grasps labelled for lift and all five actions (up to 5 grasps,
-  with early termination and branching from the lifted snapshot); ``action_raw_steps_per_s``:
-  bare replays of those action rollouts; ``labelled_ratio``: the labelling's steps per second
-  against the bare rate of all the same rollouts (lifts and actions).
+- ``lift_trials_per_s`` / ``lift_trials_per_s_reference`` and ``lift_speedup``: lift trials;
+- ``overhead_ratio``: the fast lift loop's physics steps per second against bare
+  ``mj_step(nstep=k)`` calls replaying the very same control sequences from the same start
+  states in the same model (1.0: the loop is physics-bound);
+- ``labelled_grasps_per_s`` / ``labelled_grasps_per_s_reference`` and ``labelled_speedup``:
+  grasps labelled for lift and all five actions;
+- ``label_agreement``: the fraction of those (grasp, action) labels, (valid, reason), on which
+  the two fidelities agree (``labels_compared`` of them);
+- ``workers_2_speedup``: the same fast labelling spread over two worker processes against one
+  (each worker builds its worlds before the clock starts).
 """
 
 from __future__ import annotations
 
+import dataclasses
+import multiprocessing
 import time
+from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import mujoco
@@ -27,8 +33,11 @@ from graspsim.assets.objects import get_object
 from graspsim.config import DEFAULT, Config
 from graspsim.sampling import sample_grasps
 from graspsim.scene.hand_world import TrialWorld
-from graspsim.sim.actions import ACTIONS
+from graspsim.sim.label import ACTIONS, label_in_world
 from graspsim.sim.trial import run_lift
+
+DEFAULT_OBJECTS = ("coke_can", "mug_classic", "glass_tumbler")
+FIDELITIES = ("fast", "reference")
 
 
 def _raw_replay(world: TrialWorld, grasp_world: np.ndarray, schedule, steps: int) -> int:
@@ -49,87 +58,113 @@ def _raw_replay(world: TrialWorld, grasp_world: np.ndarray, schedule, steps: int
     return ticks * tick_steps
 
 
-def _raw_replay_from(world: TrialWorld, lift, schedule) -> int:
-    """Replay an action's schedule from the lifted snapshot with bare mj_step; return steps."""
-    m, d = world.model, world.data
-    mount, fingers = schedule.arrays()
-    tick_steps = world.config.trial.control_period_steps
-    world.place_gripper(lift.grasp_world)
-    world.set_state(lift.lifted_state)
-    for tick in range(len(schedule)):
-        d.ctrl[world.mount_actuators] = mount[tick]
-        d.ctrl[world.finger_actuators] = fingers[tick]
-        mujoco.mj_step(m, d, nstep=tick_steps)
-    return len(schedule) * tick_steps
+def _clock(work, *args):
+    """``(work(*args), process seconds it took)``."""
+    start = time.process_time()
+    result = work(*args)
+    return result, time.process_time() - start
+
+
+# ------------------------------------------------------------------ worker processes
+
+_WORLDS: dict[str, TrialWorld] = {}
+
+
+def _init_worker(names: tuple[str, ...], config_dict: dict[str, Any]) -> None:
+    config = Config.from_dict(config_dict)
+    for name in names:
+        _WORLDS[name] = TrialWorld.build(get_object(name), config)
+
+
+def _label(job: tuple[str, np.ndarray]) -> bool:
+    name, pose = job
+    return label_in_world(_WORLDS[name], pose, ACTIONS)["lift"]["valid"]
+
+
+def _pool_seconds(jobs: list, workers: int, names: tuple[str, ...], config: Config) -> float:
+    """Wall seconds to label ``jobs`` over ``workers`` processes, worlds built beforehand."""
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(
+        workers, mp_context=context, initializer=_init_worker, initargs=(names, config.to_dict())
+    ) as pool:
+        list(pool.map(_label, jobs[:workers]))  # every worker up, its worlds built
+        start = time.perf_counter()
+        list(pool.map(_label, jobs, chunksize=1))
+        return time.perf_counter() - start
+
+
+# ------------------------------------------------------------------ the section
 
 
 def run(
-    object_name: str = "coke_can", *, trials: int = 40, seed: int = 0, config: Config = DEFAULT
+    object_name: str | None = None,
+    *,
+    trials: int = 12,
+    seed: int = 0,
+    labelled: int = 4,
+    config: Config = DEFAULT,
 ) -> dict[str, Any]:
-    record = get_object(object_name)
-    world = TrialWorld.build(record, config)
-    grasps = sample_grasps(record, trials, seed=seed, world=world, config=config)
-
-    # Each grasp's trial and its raw replay are timed back to back, so that the load of a
-    # shared machine drifting during the run weighs on both sides of the ratio alike.
-    results, trial_time, raw_time, raw_steps = [], 0.0, 0.0, 0
-    for pose in grasps.poses:
-        start = time.perf_counter()
-        result = run_lift(world, pose)
-        trial_time += time.perf_counter() - start
-        results.append(result)
-        if result.schedule is None:
-            continue
-        start = time.perf_counter()
-        raw_steps += _raw_replay(
-            world, result.grasp_world, result.schedule, result.metrics["simulated_steps"]
-        )
-        raw_time += time.perf_counter() - start
-    trial_steps = sum(r.metrics["simulated_steps"] for r in results)
-
-    # Fully labelled grasps: lift + the five actions, each branching from the lifted snapshot;
-    # every rollout is again followed by the bare replay of its own control sequence.
-    labelled = grasps.poses[: max(1, min(5, len(grasps)))]
-    label_time, label_steps, action_raw_time, action_raw_steps = 0.0, 0, 0.0, 0
-    for pose in labelled:
-        start = time.perf_counter()
-        lift = run_lift(world, pose)
-        label_time += time.perf_counter() - start
-        label_steps += lift.metrics["simulated_steps"]
-        if not lift.verdict.valid:
-            continue
-        for run_action in ACTIONS.values():
-            start = time.perf_counter()
-            run_action(world, lift)
-            label_time += time.perf_counter() - start
-            start = time.perf_counter()
-            steps = _raw_replay_from(world, lift, world.last_schedule)
-            action_raw_time += time.perf_counter() - start
-            label_steps += steps
-            action_raw_steps += steps
-    trial_rate = trial_steps / trial_time
-    raw_rate = raw_steps / raw_time if raw_time > 0 else float("nan")
+    """The figures (module docstring). ``object_name`` may be a comma list; ``trials`` lift
+    trials and ``min(labelled, trials)`` fully labelled grasps per object."""
+    names = tuple(object_name.split(",")) if object_name else DEFAULT_OBJECTS
+    configs = {f: dataclasses.replace(config, fidelity=f) for f in FIDELITIES}
+    lift_time = dict.fromkeys(FIDELITIES, 0.0)
+    label_time = dict.fromkeys(FIDELITIES, 0.0)
+    trial_steps = raw_steps = 0
+    trial_seconds = raw_seconds = 0.0
+    n_lifts = agree = compared = 0
+    jobs = []
+    for name in names:
+        record = get_object(name)
+        worlds = {f: TrialWorld.build(record, c) for f, c in configs.items()}
+        grasps = sample_grasps(record, trials, seed=seed, world=worlds["fast"])
+        for index, pose in enumerate(grasps.poses):
+            for fidelity, world in worlds.items():
+                lift, seconds = _clock(run_lift, world, pose)
+                lift_time[fidelity] += seconds
+                if fidelity == "fast" and lift.schedule is not None:
+                    trial_steps += lift.metrics["simulated_steps"]
+                    trial_seconds += seconds
+                    steps, seconds = _clock(
+                        _raw_replay, world, lift.grasp_world, lift.schedule,
+                        lift.metrics["simulated_steps"],
+                    )  # fmt: skip
+                    raw_steps += steps
+                    raw_seconds += seconds
+            n_lifts += 1
+            if index >= labelled:
+                continue
+            jobs.append((name, pose))
+            labels = {}
+            for fidelity, world in worlds.items():
+                labels[fidelity], seconds = _clock(label_in_world, world, pose, ACTIONS)
+                label_time[fidelity] += seconds
+            for action in ACTIONS:
+                ref, fast = labels["reference"][action], labels["fast"][action]
+                agree += (ref["valid"], ref["reason"]) == (fast["valid"], fast["reason"])
+                compared += 1
+    one = _pool_seconds(jobs, 1, names, configs["fast"])
+    two = _pool_seconds(jobs, 2, names, configs["fast"])
+    n_labelled = len(jobs)
+    trial_rate = trial_steps / trial_seconds if trial_seconds else float("nan")
+    raw_rate = raw_steps / raw_seconds if raw_seconds else float("nan")
     return {
-        "object": record.name,
-        "n_hulls": record.n_hulls,
-        "trials": len(results),
-        "lift_valid": sum(r.verdict.valid for r in results),
-        "trials_per_s": round(len(results) / trial_time, 2),
+        "objects": ",".join(names),
+        "lift_trials": n_lifts,
+        "lift_trials_per_s": round(n_lifts / lift_time["fast"], 2),
+        "lift_trials_per_s_reference": round(n_lifts / lift_time["reference"], 2),
+        "lift_speedup": round(lift_time["reference"] / lift_time["fast"], 2),
         "trial_steps_per_s": round(trial_rate),
         "raw_steps_per_s": round(raw_rate),
         "overhead_ratio": round(trial_rate / raw_rate, 3),
-        "mean_steps_per_trial": round(trial_steps / max(len(results), 1)),
-        "labelled_grasps_per_s": round(len(labelled) / label_time, 3),
-        "labelled_steps_per_s": round(label_steps / label_time),
-        "action_raw_steps_per_s": round(action_raw_steps / action_raw_time)
-        if action_raw_time
-        else None,
-        "labelled_ratio": round(
-            label_steps
-            / label_time
-            / ((raw_steps + action_raw_steps) / (raw_time + action_raw_time)),
-            3,
-        ),
-        "particles": world.n_particles,
-        "timestep_s": world.model.opt.timestep,
+        "labelled_grasps": n_labelled,
+        "labelled_grasps_per_s": round(n_labelled / label_time["fast"], 3),
+        "labelled_grasps_per_s_reference": round(n_labelled / label_time["reference"], 3),
+        "labelled_speedup": round(label_time["reference"] / label_time["fast"], 2),
+        "label_agreement": round(agree / compared, 4),
+        "labels_compared": compared,
+        "workers_1_grasps_per_s": round(n_labelled / one, 3),
+        "workers_2_grasps_per_s": round(n_labelled / two, 3),
+        "workers_2_speedup": round(one / two, 2),
+        "timestep_s": config.physics.timestep,
     }

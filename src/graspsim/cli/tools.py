@@ -11,7 +11,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from graspsim.bench import run_bench
 
     with stderr_console().status("benchmarking (every figure measured in this one run)"):
-        figures = run_bench(args.object, trials=args.trials, seed=args.seed)
+        figures = run_bench(
+            args.object, trials=args.trials, seed=args.seed,
+            sections=tuple(args.section) if args.section else None,
+        )  # fmt: skip
     print_figures(figures, args.json)
     return 0
 
@@ -28,8 +31,17 @@ def register(commands: argparse._SubParsersAction) -> None:
         commands, "bench", "throughput figures, each against a baseline measured in the same run",
         "graspsim bench --trials 20 --json",
     )  # fmt: skip
-    bench.add_argument("--object", default="coke_can")
-    bench.add_argument("--trials", type=positive_int, default=40)
+    bench.add_argument(
+        "--object", default=None,
+        help="object or comma list (default: coke_can,mug_classic,glass_tumbler)",
+    )  # fmt: skip
+    bench.add_argument(
+        "--trials", type=positive_int, default=12, help="lift trials per object (default 12)"
+    )
+    bench.add_argument(
+        "--section", action="append", default=None,
+        help="only this section (repeatable): labelling, learning, planning",
+    )  # fmt: skip
     bench.add_argument("--seed", type=int, default=0)
     bench.add_argument("--json", action="store_true")
     bench.set_defaults(run=cmd_bench)

@@ -4,7 +4,8 @@ A grasp is ``g = (x, y, z, qx, qy, qz, qw)``: the grasp frame in the object fram
 midway between the pads, +z approach, +x closing). Both samplers reject a candidate whose open
 gripper collides with the object, the table or a prop at the grasp pose or anywhere along the
 last ``approach_distance_m`` of its approach (checked by MuJoCo on the colliders the trial
-uses), so grasps from below the table never appear.
+uses; always the object's full hulls, whatever the fidelity: see
+``TrialWorld.collision_world``), so grasps from below the table never appear.
 
 Seeded: the random stream of a call is ``default_rng([seed, crc32(object name)])``, so the same
 seed and object give the same grasps.
@@ -13,7 +14,7 @@ seed and object give the same grasps.
 from __future__ import annotations
 
 import zlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -74,6 +75,7 @@ def collision_free(
     ``object_world`` is ``T_world_object`` of the settled start state (computed if omitted).
     """
     settings = config.sampler
+    world = world.collision_world()
     if object_world is None:
         object_world = world.start_object_pose_world()
     grasp_world = object_world @ pose7_to_matrix(grasp_object)
@@ -100,7 +102,9 @@ def sample_grasps(
         raise InputError(f"unknown sampler {sampler!r} (choose from {', '.join(SAMPLERS)})")
     if count < 1:
         raise InputError(f"-n must be at least 1, got {count}")
-    world = world or TrialWorld.build(record, config)
+    if world is None:  # collisions only: the full hulls, no contents
+        world = TrialWorld.build(record, replace(config, fidelity="reference"), contents=False)
+    world = world.collision_world()
     generate = SAMPLERS[sampler]
     rng = rng_for(seed, record.name)
     mesh = record.mesh

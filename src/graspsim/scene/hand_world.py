@@ -146,6 +146,7 @@ class TrialWorld:
         self.particle_radius_m = particle_radius_m
         self.last_schedule: Any = None  # the last action rollout's schedule (for benchmarks)
         self.rollout_steps = 0  # physics steps of every action rollout so far
+        self._collision_world: TrialWorld | None = None
         self._bounds = np.asarray(record.mesh.bounds)
         self.start_state = self._settled_start_state()
         mujoco.mj_kinematics(self.model, self.data)
@@ -263,6 +264,18 @@ class TrialWorld:
 
     def _activate_primary(self) -> None:
         self._active = self._primary
+
+    def collision_world(self) -> TrialWorld:
+        """The world whose colliders are the object's full hulls: this one, unless the fidelity
+        thinned them (``fast.max_hull_vertices``). Collision checks that decide which grasps
+        exist (sampling, the open gripper at the grasp pose) run there, so that both fidelities
+        label the same grasps and judge their ``collision`` alike."""
+        if self.config.fidelity != "fast" or self.config.fast.max_hull_vertices is None:
+            return self
+        if self._collision_world is None:
+            reference = replace(self.config, fidelity="reference")
+            self._collision_world = TrialWorld.build(self.record, reference, contents=False)
+        return self._collision_world
 
     # ------------------------------------------------------------------ state
 

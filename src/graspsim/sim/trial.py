@@ -87,7 +87,7 @@ def run_lift(
         "table_contacts": 0,
         "simulated_steps": 0,
     }
-    if world.open_gripper_collides(grasp_world, criteria.collision_depth_m):
+    if world.collision_world().open_gripper_collides(grasp_world, criteria.collision_depth_m):
         metrics["collision"] = True
         return LiftResult(judge_lift(metrics, criteria), metrics, grasp_world=grasp_world)
 

@@ -1,0 +1,154 @@
+"""A label census: what the physics says about sampled grasps on every built-in object.
+
+    python experiments/label_census.py [--grasps 24] [--workers 2] [--seed 0]
+
+Samples ``--grasps`` antipodal grasps of every built-in object, labels each for lift and the
+five actions (default fidelity), and writes to ``docs/labels.md`` a table of valid fractions
+per object and action, the reasons behind the invalid labels, and the run time. The table is
+read against what a person expects (``EXPECTATIONS``): every family a parallel gripper can
+hold has valid grasps for clean, push and pull; every cup, mug, glass, jug, bottle and can has
+valid pour grasps; plates never pour. The document explains every miss (``EXPLAINED``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing
+import time
+from collections import Counter, defaultdict
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+from docs_sections import write_section
+
+from graspsim.assets.families import BUILTIN_OBJECTS
+from graspsim.assets.objects import get_object
+from graspsim.config import DEFAULT
+from graspsim.sampling import sample_grasps
+from graspsim.scene.hand_world import TrialWorld
+from graspsim.sim.label import ACTIONS, label_in_world
+
+ROOT = Path(__file__).resolve().parents[1]
+DOC = ROOT / "docs" / "labels.md"
+TITLE = "# Labels a person would sign"
+HEADING = "## Census"
+POURING_FAMILIES = {"cup", "mug", "glass", "jug", "bottle", "can"}
+
+# Why a family misses an expectation, where physics shows it (filled from the census itself).
+EXPLAINED: dict[tuple[str, str], str] = {}
+
+
+def census_object(job: tuple[str, int, int]) -> dict:
+    """Sample and label one object's grasps: counts of (action, reason)."""
+    name, count, seed = job
+    record = get_object(name)
+    world = TrialWorld.build(record, DEFAULT)
+    grasps = sample_grasps(record, count, seed=seed, world=world)
+    start = time.process_time()
+    reasons: dict[str, Counter] = defaultdict(Counter)
+    for pose in grasps.poses:
+        for action, result in label_in_world(world, pose, ACTIONS).items():
+            reasons[action][result["reason"]] += 1
+    return {
+        "name": name,
+        "family": record.family,
+        "grasps": len(grasps),
+        "reasons": {a: dict(c) for a, c in reasons.items()},
+        "seconds": time.process_time() - start,
+    }
+
+
+def expectations(family: str, action: str) -> bool | None:
+    """True: a person expects valid grasps; False: expects none; None: no expectation."""
+    if action in ("clean", "push", "pull"):
+        return True
+    if action == "pour":
+        if family == "plate":
+            return False
+        return True if family in POURING_FAMILIES else None
+    return None
+
+
+def render(rows: list[dict], args: argparse.Namespace, wall_s: float) -> str:
+    rows = sorted(rows, key=lambda r: (r["family"], r["name"]))
+    lines = [
+        HEADING,
+        "",
+        f"`python experiments/label_census.py --grasps {args.grasps} --workers {args.workers} "
+        f"--seed {args.seed}`: {args.grasps} antipodal grasps of each of the "
+        f"{len(rows)} built-in objects, labelled for lift and the five actions at the default "
+        f"(`{DEFAULT.fidelity}`) fidelity, in {wall_s / 60:.1f} min of wall time on the 2-core "
+        "development machine. A cell is the share of grasps valid for that action.",
+        "",
+        "| object | family | grasps | " + " | ".join(ACTIONS) + " |",
+        "|---|---|---|" + "---|" * len(ACTIONS),
+    ]
+    misses = []
+    by_family: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
+    for row in rows:
+        cells = []
+        for action in ACTIONS:
+            counts = row["reasons"].get(action, {})
+            valid = counts.get("ok", 0)
+            by_family[row["family"]][action] += valid
+            cells.append(f"{valid / max(row['grasps'], 1):.2f}")
+        lines.append(f"| {row['name']} | {row['family']} | {row['grasps']} | " + " | ".join(cells))
+    lines += ["", "Why the others are invalid (reason: count):", ""]
+    for row in rows:
+        parts = []
+        for action in ACTIONS:
+            counts = {r: n for r, n in row["reasons"].get(action, {}).items() if r != "ok"}
+            if counts:
+                shown = ", ".join(
+                    f"{r} {n}" for r, n in sorted(counts.items(), key=lambda x: -x[1])
+                )
+                parts.append(f"{action}: {shown}")
+        lines.append(f"- **{row['name']}**: " + ("; ".join(parts) or "all valid"))
+    lines += ["", "Read as a person:", ""]
+    families = sorted(by_family)
+    for family in families:
+        for action in ACTIONS:
+            expected = expectations(family, action)
+            if expected is None:
+                continue
+            has = by_family[family][action] > 0
+            if has != expected:
+                misses.append((family, action, expected))
+    if not misses:
+        lines.append(
+            "Every expectation holds: each family has valid grasps for clean, push and pull; "
+            "every cup, mug, glass, jug, bottle and can has valid pour grasps; no plate pours."
+        )
+    for family, action, expected in misses:
+        why = EXPLAINED.get((family, action), "not yet explained: watch a video of it")
+        state = "has no valid" if expected else "has valid"
+        lines.append(f"- **{family}** {state} `{action}` grasps: {why}")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--grasps", type=int, default=24)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--objects", default=None, help="comma list (default: every built-in)")
+    args = parser.parse_args()
+    names = args.objects.split(",") if args.objects else [s.name for s in BUILTIN_OBJECTS]
+    jobs = [(name, args.grasps, args.seed) for name in names]
+    start = time.perf_counter()
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(args.workers, mp_context=context) as pool:
+        rows = []
+        for row in pool.map(census_object, jobs):
+            rows.append(row)
+            print(f"{row['name']}: {row['grasps']} grasps, {row['seconds']:.0f} s", flush=True)
+    text = render(rows, args, time.perf_counter() - start)
+    if args.objects:
+        print(text)
+    else:
+        write_section(DOC, HEADING, text, title=TITLE)
+        print(f"wrote {DOC}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,145 @@
+"""The fast fidelity: the same physics, simulated less, and labels that agree with the reference.
+
+The full agreement study (504 labels) is ``experiments/fidelity_agreement.py``; here: its
+fixture, the mechanisms of the fast mode, and agreement on a slice of the fixture and on the
+whole sanity suite.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from graspsim.assets.objects import get_object
+from graspsim.config import DEFAULT
+from graspsim.errors import InputError
+from graspsim.sampling import sample_grasps
+from graspsim.sampling.antipodal import frame_from_axes
+from graspsim.scene.hand_world import TrialWorld
+from graspsim.sim.actions import ACTIONS as ROLLOUTS
+from graspsim.sim.actions.base import restore_lifted, roll_out
+from graspsim.sim.contents import place_contents, rigid_load
+from graspsim.sim.label import ACTIONS, label_in_world
+from graspsim.sim.trial import run_lift
+
+FIXTURE = Path(__file__).parent / "data" / "fidelity_grasps.json"
+REFERENCE = dataclasses.replace(DEFAULT, fidelity="reference")
+SIDE_GRASP = np.array([0, 0, 0.06, 0.5, 0.5, 0.5, 0.5])  # the can around its body from the side
+
+
+@pytest.fixture(scope="module")
+def can_worlds():
+    record = get_object("coke_can")
+    return TrialWorld.build(record, DEFAULT), TrialWorld.build(record, REFERENCE)
+
+
+def test_the_fixture_covers_six_families_both_samplers_and_500_labels():
+    grasps = json.loads(FIXTURE.read_text())["grasps"]
+    families = {get_object(name).family for name in grasps}
+    assert {"can", "mug", "glass", "bowl", "pan", "jug"} <= families
+    n_grasps = sum(len(poses) for by in grasps.values() for poses in by.values())
+    assert n_grasps * len(ACTIONS) >= 500
+    assert all(set(by) == {"antipodal", "uniform"} for by in grasps.values())
+
+
+def test_an_unknown_fidelity_is_refused():
+    with pytest.raises(InputError, match="fidelity"):
+        dataclasses.replace(DEFAULT, fidelity="quick")
+
+
+def test_the_rigid_load_is_the_object_with_its_contents_frozen_in_place():
+    record = get_object("mug_classic")
+    contents = place_contents(record, DEFAULT.contents, DEFAULT.contents.count)
+    mass, com, inertia = rigid_load(record, contents)
+    added = contents.mass_kg * len(contents)
+    assert mass == pytest.approx(record.mass_kg + added)
+    expected_com = (record.mass_kg * np.asarray(record.com_m) + contents.mass_kg *
+                    contents.positions.sum(axis=0)) / mass  # fmt: skip
+    np.testing.assert_allclose(com, expected_com)
+    assert np.allclose(inertia, inertia.T) and np.all(np.linalg.eigvalsh(inertia) > 0)
+    # Adding mass anywhere can only raise the inertia about the new centre.
+    assert np.all(np.linalg.eigvalsh(inertia - np.asarray(record.inertia_kg_m2)) > -1e-12)
+
+
+def test_fast_lifts_without_particles_and_inserts_them_at_rest_inside(can_worlds):
+    fast, _ = can_worlds
+    assert fast.contents_separate and fast.n_particles == 0
+    lift = run_lift(fast, SIDE_GRASP)
+    assert lift.verdict.valid
+    restore_lifted(fast, lift)
+    before = fast.object_pose_world()
+    fast.insert_contents()
+    assert fast.n_particles == len(fast.fill) > 0
+    np.testing.assert_allclose(fast.object_pose_world(), before)  # the state carried over
+    assert fast.particles_in_object().all()
+    start = fast.particle_positions().copy()
+    mujoco.mj_step(fast.model, fast.data, nstep=25)  # 50 ms held still: they settle, no more
+    assert np.linalg.norm(fast.particle_positions() - start, axis=1).max() < 0.01
+    assert fast.particles_in_object().all()
+    fast.remove_contents()
+    assert fast.n_particles == 0
+
+
+def test_both_fidelities_sample_the_same_grasps(can_worlds):
+    fast, reference = can_worlds
+    a = sample_grasps(fast.record, 6, seed=3, world=fast)
+    b = sample_grasps(reference.record, 6, seed=3, world=reference)
+    np.testing.assert_array_equal(a.poses, b.poses)
+
+
+def test_a_blocked_pour_is_not_simulated_at_fast_fidelity(can_worlds):
+    top = np.array([0, 0, 0.092, 1.0, 0.0, 0.0, 0.0])  # from above, fingers across the lid
+    for world, simulated in zip(can_worlds, (False, True), strict=True):
+        lift = run_lift(world, top)
+        result = ROLLOUTS["pour"](world, lift)
+        assert result.verdict.reason == "blocked_opening"
+        assert ("particles_poured" in result.metrics) is simulated
+
+
+@pytest.mark.slow
+def test_fast_rollouts_end_once_decided():
+    """The small pan clamped by its handle tips out of the pads as it is poured; the fast
+    rollout stops once it is gone, the reference runs on, and both call it dropped."""
+    from graspsim.sim.actions import pour
+
+    rise = np.radians(25)  # the handle rises 25 deg; fingers above and below it
+    along = np.array([np.cos(rise), 0.0, np.sin(rise)])
+    across_up = np.array([-np.sin(rise), 0.0, np.cos(rise)])
+    rotation = frame_from_axes(across_up, -along)
+    pose = np.concatenate([[0.143, 0.0, 0.080], Rotation.from_matrix(rotation).as_quat()])
+    steps = {}
+    for config in (DEFAULT, REFERENCE):
+        world = TrialWorld.build(get_object("pan_small"), config)
+        lift = run_lift(world, pose)
+        assert lift.held
+        restore_lifted(world, lift)
+        plan = pour.plan_pour(world, lift)
+        result = pour.judge_pour(roll_out(world, plan), plan, world)
+        assert result.verdict.reason == "dropped"
+        steps[config.fidelity] = world.rollout_steps
+    assert steps["fast"] < steps["reference"]
+
+
+@pytest.mark.slow
+def test_fast_agrees_with_reference_on_a_slice_of_the_fixture():
+    """The first antipodal grasp of each fixture object, all six labels, both fidelities."""
+    grasps = json.loads(FIXTURE.read_text())["grasps"]
+    agree = total = 0
+    for name, by_sampler in grasps.items():
+        record = get_object(name)
+        pose = np.asarray(by_sampler["antipodal"][0])
+        labels = [
+            label_in_world(TrialWorld.build(record, config), pose, ACTIONS)
+            for config in (DEFAULT, REFERENCE)
+        ]
+        for action in ACTIONS:
+            fast, ref = (labels[0][action], labels[1][action])
+            agree += (fast["valid"], fast["reason"]) == (ref["valid"], ref["reason"])
+            total += 1
+    assert agree >= total - 1, f"{agree} of {total}"
