@@ -159,9 +159,14 @@ class FastConfig:
     particle_joints: str = "slide"  # 3 dofs a particle: a frictionless sphere never spins
     # Fewer, larger particles of the same total volume (None: as many as the reference).
     particle_count: int | None = 16
-    max_hull_vertices: int | None = 16  # MuJoCo's maxhullvert on the object's hulls
+    # MuJoCo's maxhullvert on the object's hulls, in the contents model and in the rigid one.
+    max_hull_vertices: int | None = 16
+    rigid_max_hull_vertices: int | None = 16
     multiccd: bool = True  # several contact points per convex pair (MuJoCo's default)
     rest_speed_m_s: float = 0.02  # particles slower than this are at rest
+    # Contents whose surface would reach the rim at a smaller tilt (a pan's, a shallow bowl's)
+    # slosh and spill while the object is held: they are simulated throughout, as at reference.
+    loose_spill_tilt_deg: float = 30.0
 
 
 FIDELITIES = ("fast", "reference")

@@ -108,7 +108,7 @@ class TrialWorld:
         *,
         contents_model: mujoco.MjModel | None = None,
         fill: Any = None,
-        particle_radius_m: float = 0.0,
+        thinned: bool = False,
     ) -> None:
         self.record, self.config = record, config
         m = model
@@ -143,7 +143,8 @@ class TrialWorld:
             self._contents = CompiledScene.of(contents_model, *ids)
         self._active = self._primary
         self.fill = fill  # the particles' fill (object frame), if any model carries them
-        self.particle_radius_m = particle_radius_m
+        self.particle_radius_m = fill.radius_m if fill is not None else 0.0
+        self._thinned = thinned  # the primary model's hulls have fewer vertices than the record's
         self.last_schedule: Any = None  # the last action rollout's schedule (for benchmarks)
         self.rollout_steps = 0  # physics steps of every action rollout so far
         self._collision_world: TrialWorld | None = None
@@ -157,45 +158,37 @@ class TrialWorld:
         cls, record: ObjectRecord, config: Config = DEFAULT, *, contents: bool = True
     ) -> TrialWorld:
         """Compile the kitchen with ``record``, the floating gripper and (for a container with
-        ``contents``) its particles, as the fidelity asks (module docstring), and settle it."""
-        from graspsim.sim.contents import add_particles, place_contents, rigid_load
+        ``contents``) its particles, as the fidelity asks (module docstring), and settle it.
+
+        Loose contents (their surface would reach the rim at a tilt under
+        ``fast.loose_spill_tilt_deg``: a pan's, a shallow bowl's) slosh and spill while the
+        object is merely held, so they decide the lift too: such a world is simulated as the
+        reference does at either fidelity.
+        """
+        from graspsim.sim import contents as filling
 
         fast = config.fidelity == "fast"
-        filling = config.contents
-        if fast and config.fast.particle_count:
-            # Same volume in fewer spheres: the radius grows by (n_ref / n) ** (1/3).
-            grow = (filling.count / config.fast.particle_count) ** (1.0 / 3.0)
-            filling = replace(
-                filling, count=config.fast.particle_count,
-                radius_fraction=grow * filling.radius_fraction,
-                min_radius_m=grow * filling.min_radius_m, max_radius_m=grow * filling.max_radius_m,
-            )  # fmt: skip
-        fill = place_contents(record, filling, filling.count) if contents else None
-        hull_vertices = config.fast.max_hull_vertices if fast else None
-
-        def compiled(particles: str | None, load: bool) -> mujoco.MjModel:
-            arena = kitchen_arena(config)
-            inertial = rigid_load(record, fill) if load else None
-            add_object(arena, record, config, inertial=inertial, max_hull_vertices=hull_vertices)
-            arena.attach(gripper_model.floating_gripper_mjcf(config.physics))
-            if particles is not None:
-                add_particles(arena, fill, OBJECT_SPOT, joints=particles)
-            model = compile_model(arena)
-            if fast and not config.fast.multiccd:
-                model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MULTICCD)
-            return model
-
-        radius = fill.radius_m if fill is not None else 0.0
-        if fill is None:
-            return cls(record, config, compiled(None, load=False))
+        fill = filling.place_contents(record, config.contents, config.contents.count)
+        fill = fill if contents else None
+        if fast and fill is not None:
+            fast = filling.spill_tilt_deg(record, fill) >= config.fast.loose_spill_tilt_deg
         if not fast:
-            return cls(record, config, compiled("free", load=False), fill=fill,
-                       particle_radius_m=radius)  # fmt: skip
-        return cls(
-            record, config, compiled(None, load=True),
-            contents_model=compiled(config.fast.particle_joints, load=False),
-            fill=fill, particle_radius_m=radius,
-        )  # fmt: skip
+            model = _compile(record, config, fill, joints="free")
+            return cls(record, config, model, fill=fill)
+        settings = config.fast
+        if fill is not None and settings.particle_count:
+            fill = filling.place_contents(record, _fewer_particles(config), settings.particle_count)
+        rigid = _compile(
+            record, config, None, load=fill, max_hull_vertices=settings.rigid_max_hull_vertices
+        )
+        full = None
+        if fill is not None:
+            full = _compile(
+                record, config, fill, joints=settings.particle_joints,
+                max_hull_vertices=settings.max_hull_vertices,
+            )  # fmt: skip
+        thinned = settings.rigid_max_hull_vertices is not None
+        return cls(record, config, rigid, contents_model=full, fill=fill, thinned=thinned)
 
     # ------------------------------------------------------------------ the active model
 
@@ -270,7 +263,7 @@ class TrialWorld:
         thinned them (``fast.max_hull_vertices``). Collision checks that decide which grasps
         exist (sampling, the open gripper at the grasp pose) run there, so that both fidelities
         label the same grasps and judge their ``collision`` alike."""
-        if self.config.fidelity != "fast" or self.config.fast.max_hull_vertices is None:
+        if not self._thinned:
             return self
         if self._collision_world is None:
             reference = replace(self.config, fidelity="reference")
@@ -434,6 +427,42 @@ class TrialWorld:
         # Contents are not obstacles: a finger may dip into a cup's "liquid".
         solid = ~(self.is_particle_geom[g1] | self.is_particle_geom[g2])
         return bool(np.any(involves_gripper & solid & (d.contact.dist[:n] < -depth_m)))
+
+
+def _fewer_particles(config: Config):
+    """The contents settings for ``fast.particle_count`` spheres of the same total volume: the
+    radius (and its bounds) grows by ``(n_ref / n) ** (1/3)``."""
+    settings = config.contents
+    grow = (settings.count / config.fast.particle_count) ** (1.0 / 3.0)
+    return replace(
+        settings, count=config.fast.particle_count, radius_fraction=grow * settings.radius_fraction,
+        min_radius_m=grow * settings.min_radius_m, max_radius_m=grow * settings.max_radius_m,
+    )  # fmt: skip
+
+
+def _compile(
+    record: ObjectRecord,
+    config: Config,
+    fill: Any,
+    *,
+    joints: str = "free",
+    load: Any = None,
+    max_hull_vertices: int | None = None,
+) -> mujoco.MjModel:
+    """The kitchen, the object, the floating gripper and, if ``fill``, its particles on
+    ``joints``; ``load``: contents carried as a rigid load of the object instead."""
+    from graspsim.sim.contents import add_particles, rigid_load
+
+    arena = kitchen_arena(config)
+    inertial = rigid_load(record, load) if load is not None else None
+    add_object(arena, record, config, inertial=inertial, max_hull_vertices=max_hull_vertices)
+    arena.attach(gripper_model.floating_gripper_mjcf(config.physics))
+    if fill is not None:
+        add_particles(arena, fill, OBJECT_SPOT, joints=joints)
+    model = compile_model(arena)
+    if config.fidelity == "fast" and not config.fast.multiccd:
+        model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MULTICCD)
+    return model
 
 
 def _check_prefix(rigid: mujoco.MjModel, full: mujoco.MjModel) -> None:

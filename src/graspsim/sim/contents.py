@@ -95,6 +95,15 @@ def place_contents(record: ObjectRecord, config: ContentsConfig, count: int) -> 
     return Contents(radius_m=radius, mass_kg=float(mass), positions=chosen)
 
 
+def spill_tilt_deg(record: ObjectRecord, contents: Contents) -> float:
+    """The tilt at which the fill's surface would reach the rim: ``atan((h_rim - h_fill) / R)``
+    with ``h_fill`` the top of the highest particle and ``R`` the opening's inner radius."""
+    assert record.opening is not None
+    fill_top = float(contents.positions[:, 2].max()) + contents.radius_m
+    rim = float(record.opening.center_m[2])
+    return float(np.degrees(np.arctan2(rim - fill_top, record.opening.inner_radius_m)))
+
+
 def rigid_load(record: ObjectRecord, contents: Contents) -> tuple[float, np.ndarray, np.ndarray]:
     """``(mass, com, inertia about com)`` of the object with its contents frozen in place.
 

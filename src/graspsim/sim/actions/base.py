@@ -68,6 +68,7 @@ class Trace:
     particles_out: list[int] = field(default_factory=list)
     particles: list[np.ndarray] = field(default_factory=list)  # only the last one is kept
     n_particles: int = 0  # particles simulated in this rollout (0: none, or not yet inserted)
+    out_at_start: int = 0  # particles already outside the object when the rollout began
     stopped_early: bool = False  # the rollout ended once its outcome was decided
 
     def __len__(self) -> int:
@@ -211,6 +212,8 @@ def roll_out(world: Any, plan: ActionPlan, on_tick: TickCallback | None = None) 
     d = world.data
     held_at = float(np.linalg.norm(d.xpos[world.object_body] - d.site_xpos[world.grasp_site]))
     trace = Trace()
+    if world.n_particles:  # a lift's tugs may have splashed some out: not this action's doing
+        trace.out_at_start = int((~world.particles_in_object()).sum())
     for tick in range(len(schedule)):
         if tick == marks.get("contents_on", -1):
             world.insert_contents()

@@ -8,7 +8,8 @@ The target spot is the object's starting spot on the table plus ``serve_offset_m
 
 Criteria, in order: ``dropped`` (not held when the carry ends), ``spilled`` (more than
 ``serve_max_spilled`` particles outside the object's bounding box at any tick before the
-release), ``toppled`` (final tilt above ``serve_max_tilt_deg``), ``missed_target`` (final
+release that were inside when the serve began: a lift's tugs may splash some out first),
+``toppled`` (final tilt above ``serve_max_tilt_deg``), ``missed_target`` (final
 horizontal distance to the spot above ``serve_max_target_error_m``), ``dragged`` (the withdrawing
 hand moved the object more than ``serve_max_drag_m``), ``ok``.
 """
@@ -62,14 +63,17 @@ def plan_serve(world: HandWorld, lift: LiftResult) -> ActionPlan:
 
 def _spilled(world: HandWorld, trace: Trace, tick: int) -> bool:
     """Decided: more particles left the object than may before the release."""
-    return trace.particles_out[-1] > world.config.actions.serve_max_spilled
+    spilled = trace.particles_out[-1] - trace.out_at_start
+    return spilled > world.config.actions.serve_max_spilled
 
 
 def judge_serve(trace: Trace, plan: ActionPlan, world: HandWorld) -> ActionResult:
     settings = world.config.actions
     release, withdraw_start = plan.marks["release"], plan.marks["withdraw"]
     objects = np.asarray(trace.object_position)
-    spilled = int(np.max(trace.particles_out[:release])) if trace.n_particles else 0
+    spilled = (
+        int(np.max(trace.particles_out[:release])) - trace.out_at_start if trace.n_particles else 0
+    )
     drag = float(np.linalg.norm(objects[-1] - objects[trace.at(withdraw_start - 1)]))
     metrics = {
         "particles": trace.n_particles,
