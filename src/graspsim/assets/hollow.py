@@ -7,7 +7,8 @@ and subtracts a cavity:
    and compute, for each inside voxel, its distance to the surface (Euclidean distance
    transform);
 2. the cavity is every voxel deeper than ``wall_m``, meshed by marching cubes, smoothed
-   (Taubin) and decimated to ``cavity_faces`` (CoACD time grows with faces);
+   (Taubin) and decimated to ``cavity_faces`` (CoACD time grows with faces; pymeshfix closes
+   it again where decimation opened it);
 3. a vertical cylinder of the opening's radius (capped at ``outer - wall``) cuts from the cavity
    up through the rim, so the cavity opens where the opening was declared;
 4. ``mesh - (cavity U cylinder)`` by a manifold boolean.
@@ -19,6 +20,7 @@ import numpy as np
 import trimesh
 from scipy import ndimage
 
+from graspsim.assets.meshes import decimate
 from graspsim.assets.opening import Opening
 from graspsim.errors import MeshError
 
@@ -33,29 +35,33 @@ def hollow(
     """Return the hollowed mesh and the opening as cut (its inner radius may shrink)."""
     if wall_m <= 0:
         raise MeshError(f"--wall must be positive, got {wall_m}")
-    if 2.5 * wall_m >= float(mesh.extents[:2].min()):
-        raise MeshError(f"a wall of {wall_m} m does not fit in an object this narrow")
+    narrowest = float(mesh.extents[:2].min())
+    if 2.5 * wall_m >= narrowest:
+        raise MeshError(f"a {_mm(wall_m)} wall does not fit in an object {_mm(narrowest)} across")
     pitch = max(wall_m / 2.0, float(mesh.extents.max()) / max_cells)
+    center = np.asarray(opening.center_m, dtype=float)
+    radius = min(opening.inner_radius_m, opening.outer_radius_m - wall_m)
+    if radius <= pitch:
+        raise MeshError(
+            f"the opening (radius {_mm(opening.inner_radius_m)}, rim out to "
+            f"{_mm(opening.outer_radius_m)}) is too small to cut through a {_mm(wall_m)} wall"
+        )
     grid = mesh.voxelized(pitch).fill()
     occupancy = np.pad(grid.matrix, 1)
     depth = ndimage.distance_transform_edt(occupancy) * pitch
     cavity_cells = depth > wall_m + pitch
     if not cavity_cells.any():
-        raise MeshError("the object is too thin to hollow with this wall thickness")
+        raise MeshError(f"the object is too thin to hollow with a {_mm(wall_m)} wall")
     cavity = trimesh.voxel.VoxelGrid(cavity_cells).marching_cubes
     # Padding shifted indices by one cell; then map indices to metres.
     cavity.apply_translation([-1.0, -1.0, -1.0])
     cavity.apply_transform(grid.transform)
     # The voxel staircase has ~10^5 faces; CoACD time grows with faces, the cavity needs few.
     trimesh.smoothing.filter_taubin(cavity, iterations=10)
-    if len(cavity.faces) > cavity_faces:
-        cavity = cavity.simplify_quadric_decimation(face_count=cavity_faces)
-    trimesh.repair.fix_normals(cavity)
+    cavity = decimate(cavity, cavity_faces)
+    if cavity is None:
+        raise MeshError("hollowing failed: the cavity could not be meshed")
 
-    center = np.asarray(opening.center_m, dtype=float)
-    radius = min(opening.inner_radius_m, opening.outer_radius_m - wall_m)
-    if radius <= pitch:
-        raise MeshError("the opening is too small to cut through a wall of this thickness")
     top = float(mesh.bounds[1][2])
     cavity_top = float(cavity.bounds[1][2])
     height = top - cavity_top + 0.02 + 2 * pitch
@@ -75,3 +81,7 @@ def hollow(
         outer_radius_m=opening.outer_radius_m,
     )
     return hollowed, opened
+
+
+def _mm(metres: float) -> str:
+    return f"{1000 * metres:.3g} mm"

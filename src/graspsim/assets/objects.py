@@ -266,6 +266,123 @@ def build_builtin(
     return written
 
 
+# --------------------------------------------------------------------------- generated objects
+
+
+MAX_GENERATE_COUNT = 1000
+
+
+@dataclass(frozen=True)
+class GenerateRequest:
+    """Arguments of ``graspsim objects generate``: ``count`` jittered instances of ``family``."""
+
+    family: str
+    count: int
+    jitter: float = 0.1
+    seed: int = 0
+    name_prefix: str = "gen_"
+    overwrite: bool = False
+
+    def names(self) -> list[str]:
+        return [f"{self.name_prefix}{self.family}_{i:03d}" for i in range(self.count)]
+
+
+def instance_seed(seed: int, index: int) -> int:
+    """The generator seed of instance ``index`` of a batch seeded ``seed``.
+
+    Each instance has its own stream, so ``gen_mug_003`` is the same shape whatever the count.
+    """
+    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
+
+
+def generated_specs(request: GenerateRequest) -> list[families.ObjectSpec]:
+    """The specs of a batch, checked: family, jitter, count, names (none written yet)."""
+    if request.family not in families.FAMILIES:
+        raise InputError(
+            f"unknown family {request.family!r} (choose from {', '.join(families.FAMILIES)})"
+        )
+    if not 0.0 <= request.jitter <= families.MAX_JITTER:
+        raise InputError(f"--jitter must be in [0, {families.MAX_JITTER}], got {request.jitter}")
+    if not 1 <= request.count <= MAX_GENERATE_COUNT:
+        raise InputError(f"--count must be 1 to {MAX_GENERATE_COUNT}, got {request.count}")
+    if request.seed < 0:
+        raise InputError(f"--seed must be >= 0, got {request.seed}")
+    names = request.names()
+    if not all(_NAME_PATTERN.match(name) for name in names):
+        raise InputError(
+            f"invalid --name-prefix {request.name_prefix!r}: names like {names[0]!r} must use "
+            "lower-case letters, digits, '_' and '-' (64 characters at most)"
+        )
+    if taken := [name for name in names if (builtin_dir() / name).exists()]:
+        raise InputError(f"{taken[0]!r} is a built-in object; choose another --name-prefix")
+    existing = [name for name in names if (paths.user_objects_dir() / name).exists()]
+    if existing and not request.overwrite:
+        which = (
+            f"object {existing[0]!r} exists"
+            if len(existing) == 1
+            else f"objects {existing[0]!r} and {len(existing) - 1} more exist"
+        )
+        raise InputError(f"{which} (use --overwrite to replace, or another --name-prefix)")
+    params = {"jitter": request.jitter}
+    return [
+        families.ObjectSpec(name, request.family, params, instance_seed(request.seed, i))
+        for i, name in enumerate(names)
+    ]
+
+
+def generate_user_objects(
+    request: GenerateRequest,
+    config: Config = DEFAULT,
+    on_progress: Callable[[str, str], None] | None = None,
+) -> list[ObjectRecord]:
+    """Add ``request.count`` jittered instances of a family to the user library.
+
+    Every instance is generated before anything is written, so a bad family, jitter, name or
+    an impossible shape is refused with nothing written; each one is then decomposed (CoACD,
+    cached by content; a jitter-0 instance reuses its built-in twin's shipped hulls) and
+    written atomically, so an interrupted batch leaves whole entries only.
+    ``on_progress(stage, name)`` is called as each instance is "generated", then "added".
+    """
+    specs = generated_specs(request)
+    generated = []
+    for spec in specs:
+        generated.append(families.generate(spec))
+        if on_progress:
+            on_progress("generated", spec.name)
+    records = []
+    for index, (spec, made) in enumerate(zip(specs, generated, strict=True)):
+        key = decomposition.mesh_key(made.mesh, config.decomposition)
+        hulls, key = decomposition.cached_decomposition(
+            made.mesh, config.decomposition, shipped=_shipped_hulls(key)
+        )
+        provenance = {
+            "generator": "graspsim.assets.families",
+            "family": spec.family,
+            "params": dict(made.params),
+            "seed": spec.seed,
+            "jitter": request.jitter,
+            "batch": {"seed": request.seed, "index": index, "prefix": request.name_prefix},
+            "material": made.material,
+            "decomposition": asdict(config.decomposition),
+        }
+        folder = _write_entry(
+            paths.user_objects_dir() / spec.name, spec.name, spec.family, made.mesh, hulls, key,
+            made.density_kg_m3, made.opening, provenance, overwrite=request.overwrite,
+        )  # fmt: skip
+        records.append(ObjectRecord.from_folder(folder, "user"))
+        if on_progress:
+            on_progress("added", spec.name)
+    return records
+
+
+def _shipped_hulls(key: str) -> Path | None:
+    """A built-in's shipped hulls with this content key (a jitter-0 instance is a built-in)."""
+    for key_file in sorted(builtin_dir().glob("*/hulls.key")):
+        if key_file.read_text().strip() == key:
+            return key_file.with_suffix(".npz")
+    return None
+
+
 # --------------------------------------------------------------------------- user meshes
 
 
@@ -311,16 +428,20 @@ def _explicit_opening(text: str, mesh: trimesh.Trimesh) -> Opening:
     center = np.array([x, y, z])
     if not (np.all(np.isfinite(center)) and np.isfinite(radius) and radius > 0):
         raise InputError("--opening X,Y,Z,R needs finite values and R > 0")
-    lower, upper = mesh.bounds
-    inside_footprint = np.all(center[:2] - radius >= lower[:2] - 1e-3) and np.all(
-        center[:2] + radius <= upper[:2] + 1e-3
-    )
-    distance = abs(float(trimesh.proximity.signed_distance(mesh, center[None])[0]))
-    if not inside_footprint or distance > 0.01 or z < 0.5 * upper[2]:
+    if not _on_top(mesh, center, radius):
+        top = _top_centre(mesh)
+        if top is not None and _on_top(mesh, top, 0.0):
+            hint = f" (its top centre is at {_csv(top)})"
+        elif detect_cavity_opening(mesh) is not None:
+            hint = " (or --opening auto: it has a cavity open at the top)"
+        else:
+            hint = ""
         raise InputError(
             f"the opening cannot be placed at ({x}, {y}, {z}) with radius {radius}: the rim centre "
-            "must lie on the object's upper surface (within 1 cm) and the rim inside its footprint"
+            "must lie on the object's upper surface (within 1 cm) and the rim inside its "
+            f"footprint; pass --opening X,Y,Z,R with such a centre{hint}"
         )
+    lower, upper = mesh.bounds
     outer = float(
         min(center[0] - lower[0], upper[0] - center[0], center[1] - lower[1], upper[1] - center[1])
     )
@@ -328,6 +449,16 @@ def _explicit_opening(text: str, mesh: trimesh.Trimesh) -> Opening:
         center_m=(x, y, z), normal=(0.0, 0.0, 1.0), inner_radius_m=radius,
         outer_radius_m=max(outer, radius),
     )  # fmt: skip
+
+
+def _on_top(mesh: trimesh.Trimesh, center: np.ndarray, radius: float) -> bool:
+    """Within 1 cm of the surface, in the upper half, the rim inside the footprint."""
+    lower, upper = mesh.bounds
+    inside_footprint = np.all(center[:2] - radius >= lower[:2] - 1e-3) and np.all(
+        center[:2] + radius <= upper[:2] + 1e-3
+    )
+    distance = abs(float(trimesh.proximity.signed_distance(mesh, center[None])[0]))
+    return bool(inside_footprint and distance <= 0.01 and center[2] >= 0.5 * upper[2])
 
 
 def _has_cavity_at(mesh: trimesh.Trimesh, opening: Opening, min_depth_m: float = 0.01) -> bool:
@@ -361,8 +492,52 @@ def _place_opening(
     try:
         hollowed, opening = hollow(mesh, opening, wall_m)
     except MeshError as exc:
-        raise MeshError(f"the container's opening cannot be placed: {exc}") from None
+        ways = _ways_past(mesh, opening, wall_m)
+        raise MeshError(f"the container's opening cannot be placed: {exc}; {ways}") from None
     return hollowed, opening, "hollowed"
+
+
+def _ways_past(mesh: trimesh.Trimesh, opening: Opening, wall_m: float) -> str:
+    """The options that would get this mesh past hollowing, each one tried on it."""
+    ways = ["--opening none to keep it solid (nothing is poured from it)"]
+    thinner = [round(wall_m * f, 4) for f in (0.75, 0.5, 0.33) if wall_m * f >= 0.001]
+    wall = next((w for w in thinner if _hollows(mesh, opening, w)), None)
+    if wall is not None:
+        ways.append(f"--wall {wall:g} (a thinner wall)")
+    top = _top_centre(mesh)
+    if top is not None:
+        half_width = float(mesh.extents[:2].min()) / 2
+        radius = np.floor(1000 * 0.5 * (half_width - wall_m)) / 1000  # whole millimetres
+        mouth = Opening(tuple(top), (0.0, 0.0, 1.0), radius, half_width) if radius > 0 else None
+        if mouth is not None and _hollows(mesh, mouth, wall_m):
+            ways.append(
+                f"--opening {_csv([*top, radius])} (a {1000 * radius:.0f} mm mouth at the top "
+                "centre)"
+            )
+    return "pass " + (", ".join(ways[:-1]) + " or " + ways[-1] if len(ways) > 1 else ways[0])
+
+
+def _hollows(mesh: trimesh.Trimesh, opening: Opening, wall_m: float) -> bool:
+    try:
+        hollow(mesh, opening, wall_m)
+    except MeshError:
+        return False
+    return True
+
+
+def _top_centre(mesh: trimesh.Trimesh) -> np.ndarray | None:
+    """Where a vertical ray down the middle of the footprint first meets the mesh."""
+    lower, upper = mesh.bounds
+    origin = np.array([(lower[0] + upper[0]) / 2, (lower[1] + upper[1]) / 2, upper[2] + 0.01])
+    hits, _, _ = mesh.ray.intersects_location(origin[None], np.array([[0.0, 0.0, -1.0]]))
+    if len(hits) == 0:
+        return None
+    return np.round(hits[np.argmax(hits[:, 2])], 4)
+
+
+def _csv(values: Iterable[float]) -> str:
+    """``0,0,0.16``: how an --opening value is typed (metres, 4 significant digits)."""
+    return ",".join(f"{float(v) + 0.0:.4g}" for v in values)
 
 
 def add_user_object(request: ImportRequest, config: Config = DEFAULT) -> tuple[ObjectRecord, dict]:

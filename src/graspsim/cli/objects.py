@@ -8,7 +8,9 @@ from pathlib import Path
 from graspsim.cli.common import (
     Parser,
     add_command,
+    finite_float,
     positive_float,
+    positive_int,
     print_json,
     stderr_console,
 )
@@ -78,6 +80,49 @@ def cmd_add(args: argparse.Namespace) -> int:
         f"{record.n_hulls} hulls; repair: {repair['method']}, volume change {change_text}; "
         f"opening: {report['opening']}"
     )
+    print(f"  repair: {repair['summary']}")
+    if repair["n_parts"] > 1:
+        for index, part in enumerate(repair["parts"], start=1):
+            volume = part["volume_m3"]
+            size = "" if volume is None else f", {1e6 * volume:.3g} cm^3"
+            shell = "closed" if part["closed"] else "open"
+            print(f"    part {index}: {part['faces']} faces, {shell}: {part['method']}{size}")
+    return 0
+
+
+def cmd_generate(args: argparse.Namespace) -> int:
+    from rich.progress import Progress
+
+    from graspsim.assets.objects import GenerateRequest, generate_user_objects, generated_specs
+
+    request = GenerateRequest(
+        family=args.family,
+        count=args.count,
+        jitter=args.jitter,
+        seed=args.seed,
+        name_prefix=args.name_prefix,
+        overwrite=args.overwrite,
+    )
+    generated_specs(request)  # refuse bad input before the progress bar draws
+    with Progress(console=stderr_console(), transient=False) as progress:
+        tasks = {
+            "generated": progress.add_task(f"generating {args.family}", total=request.count),
+            "added": progress.add_task("decomposing (CoACD)", total=request.count),
+        }
+
+        def advance(stage: str, name: str) -> None:
+            progress.update(tasks[stage], advance=1, description=f"{stage} {name}")
+
+        records = generate_user_objects(request, on_progress=advance)
+    rows = [record.to_row() for record in records]
+    if args.json:
+        print_json(rows)
+        return 0
+    for row in rows:
+        print(
+            f"added {row['name']} ({row['family']}): {1000 * row['mass_kg']:.0f} g, "
+            f"{'x'.join(f'{1000 * v:.0f}' for v in row['extents_m'])} mm, {row['n_hulls']} hulls"
+        )
     return 0
 
 
@@ -148,6 +193,24 @@ def register(commands: argparse._SubParsersAction) -> None:
     add.add_argument("--overwrite", action="store_true")
     add.add_argument("--json", action="store_true")
     add.set_defaults(run=cmd_add)
+
+    generate = add_command(
+        verbs, "generate", "add jittered instances of a family from the parametric generator",
+        "graspsim objects generate mug --count 5 --jitter 0.15 --seed 1",
+    )  # fmt: skip
+    generate.add_argument("family", help="cup, mug, glass, bottle, jug, can, plate, bowl, pan, pot")
+    generate.add_argument("--count", type=positive_int, required=True, help="instances to add")
+    generate.add_argument(
+        "--jitter", type=finite_float, default=0.1,
+        help="each size parameter times a factor in [1 - J, 1 + J] (0 to 0.2; default 0.1)",
+    )  # fmt: skip
+    generate.add_argument("--seed", type=int, default=0, help="instance i uses seed (S, i)")
+    generate.add_argument(
+        "--name-prefix", default="gen_", help="names are <prefix><family>_<i:03d> (default gen_)"
+    )
+    generate.add_argument("--overwrite", action="store_true")
+    generate.add_argument("--json", action="store_true")
+    generate.set_defaults(run=cmd_generate)
 
     remove = add_command(verbs, "remove", "delete a user object", "graspsim objects remove my_mug")
     remove.add_argument("name")
