@@ -143,3 +143,21 @@ def test_fast_agrees_with_reference_on_a_slice_of_the_fixture():
             agree += (fast["valid"], fast["reason"]) == (ref["valid"], ref["reason"])
             total += 1
     assert agree >= total - 1, f"{agree} of {total}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("fidelity", ["fast", "reference"])
+def test_a_label_does_not_depend_on_the_grasps_simulated_before(fidelity):
+    """One world serves every grasp of an object: relabelling a grasp after others gives the
+    same labels and metrics as the first time, and as a fresh world."""
+    config = dataclasses.replace(DEFAULT, fidelity=fidelity)
+    record = get_object("mug_classic")
+    world = TrialWorld.build(record, config)
+    poses = sample_grasps(record, 3, seed=1, world=world).poses
+    first = label_in_world(world, poses[0], ACTIONS)
+    for pose in poses[1:]:
+        label_in_world(world, pose, ACTIONS)
+    again = label_in_world(world, poses[0], ACTIONS)
+    fresh = label_in_world(TrialWorld.build(record, config), poses[0], ACTIONS)
+    as_text = [json.dumps(r, sort_keys=True) for r in (first, again, fresh)]
+    assert as_text[0] == as_text[1] == as_text[2]

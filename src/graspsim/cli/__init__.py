@@ -18,7 +18,19 @@ from graspsim.errors import InputError
 DESCRIPTION = """\
 graspsim generates physics-validated, action-labelled grasp datasets for the TIAGo parallel
 gripper in a MuJoCo kitchen, and learns from them which grasps suit which action
-(lift, clean, serve, pour, push, pull)."""
+(lift, clean, serve, pour, push, pull).
+
+The commands follow the workflow: choose objects (or import your own meshes), sample grasps,
+simulate one, generate a dataset, inspect and replay it, learn from it, execute a grasp, and
+measure the speed of it all."""
+
+EPILOG = """\
+A first dataset, end to end:
+  graspsim generate --objects coke_can,mug_classic --grasps-per-object 8 --out data.h5
+  graspsim inspect data.h5
+  graspsim replay data.h5 --index 0 --action pour -o replay.mp4
+
+Run `graspsim COMMAND --help` for a command's options and an example."""
 
 WORKFLOW = (objects, simulate, dataset, learn, execute, tools)
 
@@ -27,7 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = Parser(
         prog="graspsim",
         description=DESCRIPTION,
-        epilog="Run `graspsim COMMAND --help` for a command's options and an example.",
+        epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"graspsim {graspsim.__version__}")

@@ -1,9 +1,173 @@
-"""``graspsim generate``, ``inspect`` and ``replay``: labelled HDF5 datasets (issue 5)."""
+"""``graspsim generate``, ``inspect`` and ``replay``: labelled HDF5 datasets."""
 
 from __future__ import annotations
 
 import argparse
+import sys
+
+from graspsim.cli.common import add_command, positive_int, print_json
+
+GENERATE_FLAGS = (
+    "objects", "grasps_per_object", "sampler", "uniform_share", "grasps", "actions", "seed",
+    "chunk_size", "fidelity", "workers", "backend", "ray_address", "out",
+)  # fmt: skip
+
+
+def cmd_generate(args: argparse.Namespace) -> int:
+    from graspsim.generate import job_from_settings, run, run_options_from_settings, settings_from
+
+    flags = {name: getattr(args, name) for name in GENERATE_FLAGS}
+    flags["resume"] = True if args.resume else None
+    flags["overwrite"] = True if args.overwrite else None
+    settings = settings_from(args.config, flags)
+    job = job_from_settings(settings)
+    options = run_options_from_settings(settings)
+    try:
+        summary = run(job, options)
+    except KeyboardInterrupt:
+        sys.stderr.write(f"error: interrupted; finished units are kept: rerun with --resume "
+                         f"to finish {options.out}\n")  # fmt: skip
+        return 130
+    for name, short in summary["short"].items():
+        sys.stderr.write(
+            f"warning: only {short['got']} of {short['asked']} collision-free grasps of {name}\n"
+        )
+    if args.json:
+        print_json(summary)
+        return 0
+    if summary["already_complete"]:
+        print(f"{summary['out']} is complete: {summary['n_grasps']} grasps, nothing to do")
+        return 0
+    objects = len(summary["objects"])
+    line = (
+        f"wrote {summary['out']}: {summary['n_grasps']} grasps of {objects} "
+        f"object{'s' * (objects != 1)} in {summary['seconds']:.0f} s"
+    )
+    if summary["units_resumed"]:
+        line += f" ({summary['units_resumed']} of {summary['units']} units from the earlier run)"
+    print(line + "; valid: " + ", ".join(f"{a} {v}" for a, v in summary["n_valid"].items()))
+    return 0
+
+
+def cmd_inspect(args: argparse.Namespace) -> int:
+    from graspsim.dataset import open as open_dataset
+
+    summary = open_dataset(args.dataset).summary()
+    if args.json:
+        print_json(summary)
+        return 0
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console(width=None if sys.stdout.isatty() else 120)
+    console.print(
+        f"{summary['path']}: {summary['n_grasps']} grasps of {summary['n_objects']} objects, "
+        f"seed {summary['seed']}, fidelity {summary['fidelity']}, graspsim "
+        f"{summary['graspsim_version']}, {summary['created_utc']}"
+    )
+    console.print("samplers: " + ", ".join(f"{s} {n}" for s, n in summary["samplers"].items()))
+    actions = list(summary["actions"])
+    table = Table(title="valid grasps per object and action")
+    for column in ("object", "family", "grasps", *actions):
+        left = column in ("object", "family")
+        table.add_column(column, justify="left" if left else "right", no_wrap=True)
+    for name, row in summary["objects"].items():
+        cells = [_share(row["n_valid"][a], row["n_grasps"]) for a in actions]
+        table.add_row(name, row["family"], str(row["n_grasps"]), *cells)
+    table.add_row("all", "", str(summary["n_grasps"]),
+                  *[_share(summary["actions"][a]["n_valid"], summary["n_grasps"])
+                    for a in actions], style="bold")  # fmt: skip
+    console.print(table)
+    reasons = Table(title="reasons per action")
+    reasons.add_column("action")
+    reasons.add_column("reasons (count)")
+    for action, row in summary["actions"].items():
+        reasons.add_row(action, ", ".join(f"{r} {n}" for r, n in row["reasons"].items()))
+    console.print(reasons)
+    return 0
+
+
+def _share(part: int, whole: int) -> str:
+    return f"{part} ({100 * part / whole:.0f}%)" if whole else "0"
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from graspsim.dataset import open as open_dataset
+    from graspsim.dataset.replay import replay
+
+    result = replay(open_dataset(args.dataset), args.index, args.action, video=args.output)
+    if args.json:
+        print_json(result)  # index, action, stored, replayed, match first
+        return 0
+    verdict = lambda valid: "valid" if valid else "invalid"  # noqa: E731
+    print(
+        f"grasp {result['index']} of {result['object']}, {result['action']}: stored "
+        f"{verdict(result['stored'])} ({result['stored_reason']}), replayed "
+        f"{verdict(result['replayed'])} ({result['replayed_reason']}): "
+        + ("match" if result["match"] else "MISMATCH")
+    )
+    if args.output:
+        print(f"wrote {args.output}")
+    return 0
 
 
 def register(commands: argparse._SubParsersAction) -> None:
-    """Adds nothing yet: the dataset commands land with issue 5."""
+    generate = add_command(
+        commands, "generate",
+        "label many grasps into an HDF5 dataset, in parallel here or on a Ray cluster",
+        "graspsim generate --objects coke_can,mug,glass_tumbler --grasps-per-object 50 "
+        "--sampler mixed --out data.h5",
+    )  # fmt: skip
+    what = generate.add_argument_group("what to generate (also from --config; flags win)")
+    what.add_argument("--config", metavar="FILE.toml", help="job file (keys named like the flags)")
+    what.add_argument("--objects", help="comma list of object names or families, or all")
+    what.add_argument("--grasps-per-object", type=positive_int, metavar="N", help="default 50")
+    what.add_argument(
+        "--sampler", choices=["antipodal", "uniform", "mixed"],
+        help="default antipodal; mixed: a share of uniform grasps (--uniform-share, 0.25)",
+    )  # fmt: skip
+    what.add_argument("--uniform-share", type=float, metavar="S", help="mixed: uniform share")
+    what.add_argument(
+        "--grasps", metavar="FILE",
+        help="label these grasps instead of sampling: JSON {object: [[x,y,z,qx,qy,qz,qw], ...]} "
+        "or the .npz of `graspsim grasps sample -o`",
+    )  # fmt: skip
+    what.add_argument("--actions", help="lift, actions as a comma list, or all (default: all)")
+    what.add_argument("--seed", type=int, help="default 0")
+    what.add_argument(
+        "--chunk-size",
+        type=positive_int,
+        metavar="N",
+        help="grasps per work unit (default 4; part of the job's random streams)",
+    )
+    what.add_argument("--fidelity", choices=["fast", "reference"], help="default fast")
+    how = generate.add_argument_group("how to run it (never changes a label)")
+    how.add_argument("--workers", type=positive_int, help="processes (default: all cores)")
+    how.add_argument("--backend", choices=["local", "ray"], help="default local")
+    how.add_argument("--ray-address", metavar="ADDR",
+                     help="Ray cluster (e.g. auto); default: start a local Ray")  # fmt: skip
+    how.add_argument("-o", "--out", metavar="data.h5", help="the dataset file")
+    how.add_argument("--resume", action="store_true", help="finish an interrupted run")
+    how.add_argument("--overwrite", action="store_true", help="replace an existing dataset")
+    how.add_argument("--json", action="store_true", help="print a JSON summary")
+    generate.set_defaults(run=cmd_generate)
+
+    inspect = add_command(
+        commands, "inspect", "summarise a dataset: counts, valid fractions, reasons",
+        "graspsim inspect data.h5 --json",
+    )  # fmt: skip
+    inspect.add_argument("dataset", metavar="data.h5")
+    inspect.add_argument("--json", action="store_true")
+    inspect.set_defaults(run=cmd_inspect)
+
+    replay = add_command(
+        commands, "replay",
+        "re-simulate a stored grasp from the file alone, to video, and check its label",
+        "graspsim replay data.h5 --index 0 --action pour -o replay.mp4",
+    )  # fmt: skip
+    replay.add_argument("dataset", metavar="data.h5")
+    replay.add_argument("--index", type=int, required=True, help="the grasp's row")
+    replay.add_argument("--action", default="lift", help="lift or an action (default lift)")
+    replay.add_argument("-o", "--output", default=None, metavar="out.mp4", help="write a video")
+    replay.add_argument("--json", action="store_true")
+    replay.set_defaults(run=cmd_replay)

@@ -227,6 +227,9 @@ class TrialWorld:
         if self._contents is None or self._active is self._contents:
             return
         source, target = self._primary, self._contents
+        # A clean slate: nothing of an earlier rollout (warm starts of the particles' dofs,
+        # their last positions) may carry into this one.
+        mujoco.mj_resetData(target.model, target.data)
         _copy_state_prefix(source, target)
         m, d = target.model, target.data
         transform = self.object_pose_world()

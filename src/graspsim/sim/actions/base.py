@@ -188,8 +188,12 @@ def begin_schedule(world: HandWorld, lift: LiftResult) -> Schedule:
     return schedule
 
 
-def object_lost(world: HandWorld, reference_m: float, tolerance_m: float) -> bool:
-    """Has the object's distance from the grasp point changed by more than ``tolerance_m``?"""
+def object_lost(world: HandWorld, trace: Trace, reference_m: float, tolerance_m: float) -> bool:
+    """Has the object left the hand: the pads no longer both touch it (the last traced tick)
+    and its distance from the grasp point changed by more than ``tolerance_m``? (Turned far
+    in the pads but still between them is not lost: it may yet be carried or dropped.)"""
+    if trace.held[-1]:
+        return False
     d = world.data
     offset = float(np.linalg.norm(d.xpos[world.object_body] - d.site_xpos[world.grasp_site]))
     return abs(offset - reference_m) > tolerance_m
@@ -228,7 +232,7 @@ def roll_out(world: Any, plan: ActionPlan, on_tick: TickCallback | None = None) 
         if on_tick is not None:
             on_tick(world)
         if fast and (
-            (tick < hold_until and object_lost(world, held_at, tolerance))
+            (tick < hold_until and object_lost(world, trace, held_at, tolerance))
             or (plan.decided is not None and plan.decided(world, trace, tick))
         ):
             trace.stopped_early = tick < len(schedule) - 1

@@ -1,0 +1,348 @@
+"""Reading datasets: :func:`open` checks a file once and returns a :class:`Dataset`.
+
+The arrays are read when first used and kept; the file is not held open in between. A file that
+is not HDF5, truncated, foreign (not written by graspsim) or of a newer format raises
+:class:`~graspsim.errors.InputError` at :func:`open`.
+"""
+
+from __future__ import annotations
+
+import builtins
+import hashlib
+import json
+from collections.abc import Iterator, Mapping
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from graspsim.assets.objects import ObjectRecord
+from graspsim.config import Config
+from graspsim.dataset import schema
+from graspsim.dataset.objects import StoredObject
+from graspsim.errors import InputError
+
+FRAME_COLUMNS = (
+    "grasp_index", "x", "y", "z", "qx", "qy", "qz", "qw",
+    "object", "family", "action", "label", "reason",
+)  # fmt: skip
+
+
+def _h5(path: Path) -> h5py.File:
+    """The file opened read-only; any failure to open it as HDF5 is an InputError."""
+    if not path.is_file():
+        raise InputError(f"no such dataset file: {path}")
+    try:
+        return h5py.File(path, "r")
+    except OSError as exc:
+        text = str(exc)
+        if "truncated" in text:
+            why = "truncated HDF5 file (an interrupted copy or write?)"
+        elif "signature" in text:
+            why = "not an HDF5 file"
+        else:
+            why = f"unreadable HDF5 file ({text})"
+        raise InputError(f"{path}: {why}") from None
+
+
+class _LazyMetrics(Mapping):
+    """``action -> {metric: (N,) float32}``, each action read from the file on first use."""
+
+    def __init__(self, dataset: Dataset) -> None:
+        self._dataset = dataset
+        self._cache: dict[str, dict[str, np.ndarray]] = {}
+
+    def __getitem__(self, action: str) -> dict[str, np.ndarray]:
+        if action not in self._dataset.actions:
+            raise KeyError(action)
+        if action not in self._cache:
+            with self._dataset._file() as f:
+                group = f.get(f"metrics/{action}")
+                names = [] if group is None else sorted(group)
+                self._cache[action] = {name: group[name][:] for name in names}
+        return self._cache[action]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._dataset.actions)
+
+    def __len__(self) -> int:
+        return len(self._dataset.actions)
+
+
+class Dataset:
+    """A labelled grasp dataset (see ``docs/dataset.md``). Arrays have one row per grasp."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        with _h5(self.path) as f:
+            self._check(f)
+            attrs = f.attrs
+            self.format_version = int(attrs["format_version"])
+            self.graspsim_version = str(attrs.get("graspsim_version", ""))
+            self.created_utc = str(attrs.get("created_utc", ""))
+            self.seed = int(attrs["seed"])
+            self.config: dict[str, Any] = json.loads(attrs["config"])
+            self.actions: list[str] = [str(a) for a in attrs["actions"]]
+            self.objects: list[StoredObject] = self._read_objects(f)
+            self._n = int(f["grasps/pose"].shape[0])
+        self.metrics: Mapping[str, dict[str, np.ndarray]] = _LazyMetrics(self)
+
+    # ------------------------------------------------------------------ checks
+
+    def _check(self, f: h5py.File) -> None:
+        where = str(self.path)
+        if f.attrs.get("format") != schema.FORMAT or "format_version" not in f.attrs:
+            raise InputError(f"{where}: not a graspsim dataset (no format attribute)")
+        version = int(f.attrs["format_version"])
+        if version > schema.FORMAT_VERSION:
+            raise InputError(
+                f"{where}: written in dataset format {version}, newer than this graspsim reads "
+                f"({schema.FORMAT_VERSION}); upgrade graspsim"
+            )
+        try:
+            actions = [str(a) for a in f.attrs["actions"]]
+            json.loads(f.attrs["config"])
+            n = f["grasps/pose"].shape[0]
+            names = ["grasps/object_index", "grasps/width_m", "grasps/sampler"]
+            names += [f"labels/{a}" for a in actions] + [f"reasons/{a}" for a in actions]
+            for name in names:
+                if f[name].shape[0] != n:
+                    raise InputError(f"{where}: {name} has {f[name].shape[0]} rows, not {n}")
+            for a in actions:
+                f[f"reasons/{a}"].attrs["codes"]  # noqa: B018  (must exist)
+            n_objects = f["objects/name"].shape[0]
+            index = f["grasps/object_index"][:]
+        except (KeyError, ValueError, OSError) as exc:
+            raise InputError(f"{where}: damaged graspsim dataset ({exc})") from None
+        if len(index) and (index.min() < 0 or index.max() >= n_objects):
+            raise InputError(f"{where}: damaged graspsim dataset (object_index out of range)")
+
+    def _file(self) -> h5py.File:
+        return _h5(self.path)
+
+    def _read_objects(self, f: h5py.File) -> list[StoredObject]:
+        group = f["objects"]
+        records = [json.loads(text) for text in group["record"].asstr()[:]]
+        sources = group["source"].asstr()[:]
+        keys = group["hulls_key"].asstr()[:]
+        objects = []
+        for i, record in enumerate(records):
+            shape = group[f"geometry/{i}"]
+            hulls = shape["hulls"]
+            objects.append(
+                StoredObject(
+                    record=record,
+                    source=str(sources[i]),
+                    vertices=shape["vertices"][:],
+                    faces=shape["faces"][:],
+                    hulls=tuple(hulls[h][:].astype(np.float64) for h in sorted(hulls)),
+                    hulls_key=str(keys[i]),
+                )
+            )
+        return objects
+
+    # ------------------------------------------------------------------ arrays
+
+    def __len__(self) -> int:
+        return self._n
+
+    def _read(self, name: str) -> np.ndarray:
+        with self._file() as f:
+            try:
+                return f[name][:]
+            except OSError as exc:
+                raise InputError(f"{self.path}: cannot read {name} ({exc})") from None
+
+    @cached_property
+    def poses(self) -> np.ndarray:
+        """(N, 7) float64: x, y, z, qx, qy, qz, qw of the grasp frame in the object frame."""
+        return self._read("grasps/pose")
+
+    @cached_property
+    def object_index(self) -> np.ndarray:
+        """(N,) int: index into :attr:`objects`."""
+        return self._read("grasps/object_index").astype(np.int64)
+
+    @cached_property
+    def width_m(self) -> np.ndarray:
+        """(N,) float64: the sampler's contact width (NaN where unknown, e.g. uniform)."""
+        return self._read("grasps/width_m")
+
+    @cached_property
+    def sampler(self) -> np.ndarray:
+        """(N,) str: ``antipodal``, ``uniform`` or ``given``."""
+        return self._read("grasps/sampler").astype(str)
+
+    @cached_property
+    def labels(self) -> dict[str, np.ndarray]:
+        """``action -> (N,) bool``."""
+        return {a: self._read(f"labels/{a}").astype(bool) for a in self.actions}
+
+    @cached_property
+    def reason_codes(self) -> dict[str, tuple[str, ...]]:
+        """``action -> code table`` (code -> reason name), as stored."""
+        with self._file() as f:
+            return {
+                a: tuple(str(c) for c in f[f"reasons/{a}"].attrs["codes"]) for a in self.actions
+            }
+
+    @cached_property
+    def reasons(self) -> dict[str, np.ndarray]:
+        """``action -> (N,) str``: ``ok`` for a valid label, else why not."""
+        decoded = {}
+        for action in self.actions:
+            table = np.array(self.reason_codes[action], dtype=str)
+            decoded[action] = table[self._read(f"reasons/{action}")]
+        return decoded
+
+    @property
+    def object_names(self) -> list[str]:
+        return [o.name for o in self.objects]
+
+    @property
+    def job(self) -> dict[str, Any]:
+        """The job that made the file (objects, grasps per object, sampler, seed, ...)."""
+        return self.config.get("job", {})
+
+    @property
+    def sim_config(self) -> Config:
+        """The physics :class:`~graspsim.config.Config` the labels were simulated with."""
+        return Config.from_dict(self.config.get("sim", {}))
+
+    @cached_property
+    def sha256(self) -> str:
+        """sha256 of the file's bytes (identifies the exact file, e.g. in a model card)."""
+        digest = hashlib.sha256()
+        with builtins.open(self.path, "rb") as handle:
+            for block in iter(lambda: handle.read(1 << 20), b""):
+                digest.update(block)
+        return digest.hexdigest()
+
+    # ------------------------------------------------------------------ objects
+
+    def object_of(self, key: int | str) -> StoredObject:
+        """A stored object by index into :attr:`objects` or by name."""
+        if isinstance(key, str):
+            names = self.object_names
+            if key not in names:
+                raise InputError(f"{key!r} is not in {self.path} (it has {', '.join(names)})")
+            return self.objects[names.index(key)]
+        if not 0 <= int(key) < len(self.objects):
+            raise InputError(f"object index {key} out of range (0..{len(self.objects) - 1})")
+        return self.objects[int(key)]
+
+    def record(self, key: int | str) -> ObjectRecord:
+        """The stored object (index or name) rebuilt as a library :class:`ObjectRecord` from the
+        file alone (its record, mesh and hulls; written once into the graspsim cache), ready for
+        ``TrialWorld.build`` on a machine that never had the object."""
+        return self.object_of(key).materialize()
+
+    # ------------------------------------------------------------------ tables
+
+    def to_frame(self):
+        """The feature table: one row per grasp x action, with the columns
+        :data:`FRAME_COLUMNS` (pose, object, family, action, label, reason), grasp-major."""
+        import pandas as pd
+
+        n, actions = len(self), list(self.actions)
+        repeat = len(actions)
+        names = np.array(self.object_names, dtype=object)
+        families = np.array([o.family for o in self.objects], dtype=object)
+        columns: dict[str, Any] = {"grasp_index": np.repeat(np.arange(n), repeat)}
+        for k, axis in enumerate(("x", "y", "z", "qx", "qy", "qz", "qw")):
+            columns[axis] = np.repeat(self.poses[:, k], repeat)
+        columns["object"] = pd.Categorical(np.repeat(names[self.object_index], repeat),
+                                           categories=self.object_names)  # fmt: skip
+        columns["family"] = pd.Categorical(np.repeat(families[self.object_index], repeat))
+        columns["action"] = pd.Categorical(np.tile(np.array(actions, dtype=object), n),
+                                           categories=actions)  # fmt: skip
+        columns["label"] = (
+            np.stack([self.labels[a] for a in actions], axis=1).reshape(-1).astype(bool)
+        )
+        reasons = np.stack([self.reasons[a] for a in actions], axis=1).reshape(-1).astype(object)
+        columns["reason"] = pd.Categorical(reasons)
+        return pd.DataFrame(columns, columns=list(FRAME_COLUMNS))
+
+    def summary(self) -> dict[str, Any]:
+        """What ``graspsim inspect --json`` prints: counts per object and action, valid
+        fractions, reason histograms."""
+        n = len(self)
+        samplers, sampler_counts = np.unique(self.sampler, return_counts=True)
+        summary: dict[str, Any] = {
+            "path": str(self.path),
+            "format_version": self.format_version,
+            "graspsim_version": self.graspsim_version,
+            "created_utc": self.created_utc,
+            "seed": self.seed,
+            "fidelity": self.config.get("sim", {}).get("fidelity"),
+            "n_grasps": n,
+            "n_objects": len(self.objects),
+            "samplers": {str(s): int(c) for s, c in zip(samplers, sampler_counts, strict=True)},
+            "objects": {},
+            "actions": {},
+        }
+        for i, stored in enumerate(self.objects):
+            rows = self.object_index == i
+            count = int(rows.sum())
+            summary["objects"][stored.name] = {
+                "family": stored.family,
+                "source": stored.source,
+                "n_grasps": count,
+                "n_valid": {a: int(self.labels[a][rows].sum()) for a in self.actions},
+                "valid_fraction": {
+                    a: _fraction(self.labels[a][rows].sum(), count) for a in self.actions
+                },
+            }
+        for action in self.actions:
+            reasons, counts = np.unique(self.reasons[action], return_counts=True)
+            order = np.argsort(-counts, kind="stable")
+            n_valid = int(self.labels[action].sum())
+            summary["actions"][action] = {
+                "n_valid": n_valid,
+                "valid_fraction": _fraction(n_valid, n),
+                "reasons": {str(reasons[i]): int(counts[i]) for i in order},
+            }
+        return summary
+
+
+def _fraction(part: float, whole: int) -> float | None:
+    return None if whole == 0 else round(float(part) / whole, 4)
+
+
+def open(path: str | Path) -> Dataset:  # noqa: A001  (graspsim.dataset.open, like h5py.File)
+    """Open a graspsim dataset file; :class:`InputError` if truncated, foreign or newer."""
+    return Dataset(Path(path))
+
+
+def differences(a: Dataset, b: Dataset) -> list[str]:
+    """What differs between two datasets' contents (objects, grasps, labels, reasons, metrics;
+    NaN equals NaN). Empty when they hold the same results; timestamps are not compared."""
+    found = []
+    if a.object_names != b.object_names:
+        found.append(f"objects: {a.object_names} != {b.object_names}")
+    elif [o.content_sha256 for o in a.objects] != [o.content_sha256 for o in b.objects]:
+        found.append("objects: the stored records, meshes or hulls differ")
+    if a.actions != b.actions:
+        found.append(f"actions: {a.actions} != {b.actions}")
+        return found
+    if len(a) != len(b):
+        found.append(f"n_grasps: {len(a)} != {len(b)}")
+        return found
+    for name in ("poses", "object_index", "width_m", "sampler"):
+        if not np.array_equal(getattr(a, name), getattr(b, name), equal_nan=name == "width_m"):
+            found.append(f"grasps/{name}")
+    for action in a.actions:
+        if not np.array_equal(a.labels[action], b.labels[action]):
+            found.append(f"labels/{action}")
+        if not np.array_equal(a.reasons[action], b.reasons[action]):
+            found.append(f"reasons/{action}")
+        ma, mb = a.metrics[action], b.metrics[action]
+        if sorted(ma) != sorted(mb):
+            found.append(f"metrics/{action}: names {sorted(set(ma) ^ set(mb))}")
+            continue
+        for name in ma:
+            if not np.array_equal(ma[name], mb[name], equal_nan=True):
+                found.append(f"metrics/{action}/{name}")
+    return found

@@ -1,0 +1,73 @@
+"""The dataset's names, format version and reason code table: what a file promises its readers.
+
+One HDF5 file per dataset (``docs/dataset.md`` shows the layout and how to read it with plain
+h5py). Everything a reader can rely on is named here once, so the writer, the reader and the
+documentation cannot drift apart.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+# The file's kind and layout version. Readers refuse newer versions; bump on any change that an
+# old reader would misread.
+FORMAT = "graspsim-dataset"
+FORMAT_VERSION = 1
+
+# Every reason a label can carry, in code order (``/reasons/<action>`` stores the index).
+# Lift reasons (graspsim.sim.judge.LIFT_REASONS) first, then those the actions add
+# (graspsim.sim.actions); tests/test_dataset_schema.py checks this list against the code. A
+# reason the physics gives that is not listed here is appended to the file's own table rather
+# than refused, so the table stored with each file (the ``codes`` attribute) is authoritative.
+REASONS = (
+    "ok",
+    "collision",
+    "approach_collision",
+    "missed",
+    "dropped",
+    "slipped",
+    "rotated",
+    "lift_failed",
+    "no_opening",
+    "spilled",
+    "blocked_opening",
+    "toppled",
+    "missed_target",
+    "lifted_off",
+    "dragged",
+    "not_released",
+)
+
+# Sampler names a grasp can carry in /grasps/sampler ("given": from the user's --grasps file).
+SAMPLERS = ("antipodal", "uniform", "given")
+
+# Storage: rows per HDF5 chunk of the per-grasp datasets, and their filter.
+CHUNK_ROWS = 4096
+COMPRESSION: dict[str, Any] = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
+
+
+def reason_table(occurred: Iterable[str]) -> tuple[str, ...]:
+    """The code table of a file: :data:`REASONS`, then any other reason that occurred, sorted."""
+    extra = sorted(set(occurred) - set(REASONS))
+    return (*REASONS, *extra)
+
+
+def flatten_metrics(metrics: Mapping[str, Any]) -> dict[str, float]:
+    """An action's metrics as float columns: numbers and bools as they are (bools 0/1), a list
+    ``name`` as ``name_0``, ``name_1``, ...; ``None`` becomes NaN; anything else is left out."""
+    flat: dict[str, float] = {}
+    for name, value in metrics.items():
+        if isinstance(value, list | tuple):
+            for i, item in enumerate(value):
+                flat[f"{name}_{i}"] = _number(item)
+        elif value is None or isinstance(value, bool | int | float):
+            flat[name] = _number(value)
+    return flat
+
+
+def _number(value: Any) -> float:
+    if value is None or not isinstance(value, bool | int | float):
+        return math.nan
+    return float(value)

@@ -1,0 +1,96 @@
+"""The local backend: work units over a pool of worker processes on this machine.
+
+Each worker process compiles an object's world once and keeps it for the object's next units.
+At most ``2 x workers`` units are in flight, and each result is handed to ``on_result`` (which
+commits it) as soon as it arrives, so memory stays bounded for any job. One worker runs the
+units in this process.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import threading
+import time
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from pathlib import Path
+
+from graspsim.assets.objects import ObjectRecord
+from graspsim.dataset.writer import UnitResult
+from graspsim.generate.plan import Unit
+from graspsim.generate.worker import JobContext, label_unit
+
+_CONTEXT: JobContext | None = None
+_FOLDERS: dict[str, tuple[str, str]] = {}
+_RECORDS: dict[str, ObjectRecord] = {}
+
+
+def _record(name: str) -> ObjectRecord:
+    if name not in _RECORDS:
+        folder, source = _FOLDERS[name]
+        _RECORDS[name] = ObjectRecord.from_folder(Path(folder), source)
+    return _RECORDS[name]
+
+
+def _exit_with_parent(parent: int) -> None:
+    """A worker whose parent was killed (``kill -9``) would otherwise live on as an orphan."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+def _init_worker(context: JobContext, folders: dict[str, tuple[str, str]], parent: int) -> None:
+    global _CONTEXT
+    _CONTEXT = context
+    _FOLDERS.update(folders)
+    _exit_with_parent(parent)
+
+
+def _run_unit(unit: Unit) -> UnitResult:
+    assert _CONTEXT is not None
+    return label_unit(unit, _record(unit.object_name), _CONTEXT)
+
+
+def run_local(
+    units: Sequence[Unit],
+    context: JobContext,
+    records: Mapping[str, ObjectRecord],
+    workers: int,
+    on_result: Callable[[UnitResult], None],
+) -> None:
+    """Label ``units`` on ``workers`` processes; ``on_result`` receives each, in any order."""
+    if workers <= 1 or len(units) <= 1:
+        for unit in units:
+            on_result(label_unit(unit, records[unit.object_name], context))
+        return
+    folders = {name: (str(r.folder), r.source) for name, r in records.items()}
+    workers = min(workers, len(units))
+    queue = iter(units)
+    pending: set[Future] = set()
+    context_spawn = multiprocessing.get_context("spawn")  # no forked GL or solver state
+    with ProcessPoolExecutor(
+        workers, mp_context=context_spawn, initializer=_init_worker,
+        initargs=(context, folders, os.getpid()),
+    ) as pool:  # fmt: skip
+        try:
+            for unit in queue:
+                pending.add(pool.submit(_run_unit, unit))
+                if len(pending) >= 2 * workers:
+                    break
+            while pending:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    on_result(future.result())
+                    unit = next(queue, None)
+                    if unit is not None:
+                        pending.add(pool.submit(_run_unit, unit))
+        except BaseException:
+            # Stop at once (an error, Ctrl-C): committed units stay for --resume.
+            for process in list(getattr(pool, "_processes", {}).values()):
+                process.terminate()
+            raise
