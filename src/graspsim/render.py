@@ -128,7 +128,10 @@ class VideoRecorder:
         groups: tuple[int, ...] = (0, 1, VISUAL_GROUP),
     ) -> None:
         self.model = model
-        self.renderer = mujoco.Renderer(model, height, width)
+        self.size = (height, width)
+        # One renderer per model: a fast-fidelity world moves between two models of one scene.
+        self._renderers: dict[int, mujoco.Renderer] = {}
+        self.renderer = self._renderer_for(model)
         self.camera = camera
         self.groups = groups
         self.period = max(1, round(1.0 / (fps * tick_s)))
@@ -136,14 +139,22 @@ class VideoRecorder:
         self.frames: list[np.ndarray] = []
         self._ticks = 0
 
-    def capture(self, data: mujoco.MjData) -> None:
+    def _renderer_for(self, model: mujoco.MjModel) -> mujoco.Renderer:
+        if id(model) not in self._renderers:
+            self._renderers[id(model)] = mujoco.Renderer(model, *self.size)
+        return self._renderers[id(model)]
+
+    def capture(self, data: mujoco.MjData, model: mujoco.MjModel | None = None) -> None:
+        """Render ``data`` (of ``model``, by default the recorder's) as the next frame."""
+        model = model or self.model
+        renderer = self._renderer_for(model)
         self.frames.append(
-            render_image(self.model, data, self.camera, groups=self.groups, renderer=self.renderer)
+            render_image(model, data, self.camera, groups=self.groups, renderer=renderer)
         )
 
-    def on_tick(self, data: mujoco.MjData) -> None:
+    def on_tick(self, data: mujoco.MjData, model: mujoco.MjModel | None = None) -> None:
         if self._ticks % self.period == 0:
-            self.capture(data)
+            self.capture(data, model)
         self._ticks += 1
 
     def write(self, path: str | Path) -> Path:
@@ -163,4 +174,6 @@ class VideoRecorder:
         return path
 
     def close(self) -> None:
-        self.renderer.close()
+        for renderer in self._renderers.values():
+            renderer.close()
+        self._renderers.clear()

@@ -17,23 +17,12 @@ from graspsim.dataset.schema import flatten_metrics
 from graspsim.errors import InputError
 
 
-def _camera(world, grasp_world: np.ndarray):
-    """The view of ``graspsim trial --video``: beside the object and the grasp, from 150 deg."""
-    from graspsim.render import orbit_camera
-
-    centre = (world.start_object_pose_world()[:3, 3] + grasp_world[:3, 3]) / 2
-    centre[2] += 0.05
-    extent = max(0.25, float(max(world.record.extents_m)) * 1.8)
-    return orbit_camera(centre, extent, azimuth=150.0, elevation=-18.0)
-
-
 def replay(
     dataset: Dataset, index: int, action: str, video: str | Path | None = None
 ) -> dict[str, Any]:
     """``{"index", "action", "stored", "replayed", "match", ...}`` for grasp ``index``;
     ``metrics_match`` says whether every stored metric of the action was reproduced too."""
-    from graspsim.frames import pose7_to_matrix
-    from graspsim.scene.hand_world import TrialWorld, object_to_world
+    from graspsim.scene.hand_world import TrialWorld
     from graspsim.sim.label import label_in_world
 
     if not 0 <= index < len(dataset):
@@ -44,25 +33,7 @@ def replay(
     config = dataset.sim_config
     pose = dataset.poses[index]
     world = TrialWorld.build(record, config)
-    recorder, on_tick = None, None
-    if video is not None:
-        from graspsim.render import VideoRecorder
-
-        camera = _camera(world, world.start_object_pose_world() @ pose7_to_matrix(pose))
-        tick_s = config.trial.control_period_steps * world.model.opt.timestep
-        recorder = VideoRecorder(world.model, tick_s, camera)
-        on_tick = lambda w: recorder.on_tick(w.data)  # noqa: E731
-    try:
-        results = label_in_world(world, pose, [action], on_tick)
-        if recorder is not None:
-            if not recorder.frames:  # judged before any physics (collision): show the pose
-                world.place_gripper(object_to_world(world, pose))
-                world.set_state(world.start_state)
-                recorder.capture(world.data)
-            recorder.write(video)
-    finally:
-        if recorder is not None:
-            recorder.close()
+    results = label_in_world(world, pose, [action], video=video)
     stored = bool(dataset.labels[action][index])
     replayed = bool(results[action]["valid"])
     # Metrics as the file stores them (float32, lists spread), NaN where a grasp has none.

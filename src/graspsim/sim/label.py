@@ -48,7 +48,8 @@ def check_grasp(record: ObjectRecord, pose: np.ndarray) -> np.ndarray:
     return pose
 
 
-def _video_camera(world: TrialWorld, grasp_world: np.ndarray):
+def video_camera(world: TrialWorld, grasp_world: np.ndarray):
+    """The view of a grasp's video: beside the object and the grasp, from 150 degrees."""
     from graspsim.render import orbit_camera
 
     centre = (world.start_object_pose_world()[:3, 3] + grasp_world[:3, 3]) / 2
@@ -62,14 +63,48 @@ def label_in_world(
     pose: np.ndarray,
     actions: Sequence[str],
     on_tick: Callable[[TrialWorld], None] | None = None,
+    *,
+    video: str | Path | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Labels of one checked grasp (pose7, object frame) for ``lift`` and each of ``actions``.
 
     The bulk entry point (datasets call it per grasp on a world built once per object): the
     grasp is simulated once and each action rolls out from the lifted snapshot whenever the
     object is still held (``lift_failed`` otherwise: it was not held at all). Returns
-    ``{action: {"valid", "reason", "metrics"}}`` with ``lift`` first.
+    ``{action: {"valid", "reason", "metrics"}}`` with ``lift`` first. ``video``: also film the
+    lift and every rollout to this mp4.
     """
+    if video is None:
+        return _label(world, pose, actions, on_tick)
+    from graspsim.render import VideoRecorder
+
+    camera = video_camera(world, object_to_world(world, pose))
+    tick_s = world.config.trial.control_period_steps * world.model.opt.timestep
+    recorder = VideoRecorder(world.model, tick_s, camera)
+
+    def film(w: TrialWorld) -> None:
+        recorder.on_tick(w.data, w.model)
+        if on_tick is not None:
+            on_tick(w)
+
+    try:
+        results = _label(world, pose, actions, film)
+        if not recorder.frames:  # judged before any physics (collision): show the pose
+            world.place_gripper(object_to_world(world, pose))
+            world.set_state(world.start_state)
+            recorder.capture(world.data, world.model)
+        recorder.write(video)
+    finally:
+        recorder.close()
+    return results
+
+
+def _label(
+    world: TrialWorld,
+    pose: np.ndarray,
+    actions: Sequence[str],
+    on_tick: Callable[[TrialWorld], None] | None,
+) -> dict[str, dict[str, Any]]:
     record = world.record
     lift = run_lift(world, pose, on_tick=on_tick)
     results = {"lift": lift.to_dict()}
@@ -114,27 +149,7 @@ def label_grasp(
     wanted = parse_actions(actions)
     pose = check_grasp(record, np.asarray(pose, dtype=float))
     world = world or TrialWorld.build(record, config)
-    recorder = None
-    on_tick = None
-    if video is not None:
-        from graspsim.frames import pose7_to_matrix
-        from graspsim.render import VideoRecorder
-
-        camera = _video_camera(world, world.start_object_pose_world() @ pose7_to_matrix(pose))
-        tick_s = config.trial.control_period_steps * world.model.opt.timestep
-        recorder = VideoRecorder(world.model, tick_s, camera)
-        on_tick = lambda w: recorder.on_tick(w.data)  # noqa: E731
-    try:
-        results = label_in_world(world, pose, wanted, on_tick)
-        if recorder is not None:
-            if not recorder.frames:  # judged before any physics (collision): show the pose
-                world.place_gripper(object_to_world(world, pose))
-                world.set_state(world.start_state)
-                recorder.capture(world.data)
-            recorder.write(video)
-    finally:
-        if recorder is not None:
-            recorder.close()
+    results = label_in_world(world, pose, wanted, video=video)
     return {
         "object": record.name,
         "pose": [round(float(v), 6) for v in pose],
