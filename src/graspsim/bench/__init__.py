@@ -19,6 +19,7 @@ from graspsim.errors import InputError
 # (``object_name``: one name, a comma list, or None for the section's own default).
 SECTIONS: dict[str, str] = {
     "labelling": "graspsim.bench.labelling",
+    "learning": "graspsim.bench.learning",
 }
 
 

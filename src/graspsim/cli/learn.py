@@ -3,7 +3,177 @@
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
+
+from graspsim.cli.common import add_command, positive_int, print_json, stderr_console
+
+METRIC_COLUMNS = ("accuracy", "balanced_accuracy", "precision", "recall", "f1")
+
+
+def _table(path: str):
+    from graspsim import dataset
+    from graspsim.learn.table import LabelledTable
+
+    return LabelledTable.from_dataset(dataset.open(path))
+
+
+def _print_scores(result: dict) -> None:
+    """The nine and the votes, one line each; the chosen three marked with '*'."""
+    header = f"{'':2}{'classifier':28}" + "".join(f"{m[:12]:>13}" for m in METRIC_COLUMNS)
+    print(header)
+    rows = [*result["models"].items(), ("vote", result["vote"]), ("soft_vote", result["soft_vote"])]
+    for name, figures in rows:
+        mark = "* " if name in result["selected"] else "  "
+        print(mark + f"{name:28}" + "".join(f"{figures[m]:>13.4f}" for m in METRIC_COLUMNS))
+    print("* chosen on the validation part; vote = at least 2 of the 3, soft_vote = mean P(valid)")
+
+
+def _report_skipped(skipped: dict[str, str], verb: str) -> None:
+    for action, why in skipped.items():
+        sys.stderr.write(f"warning: {action} {verb}: its label has a single class ({why})\n")
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from graspsim.errors import InputError
+    from graspsim.learn.persist import save_model
+    from graspsim.learn.train import train
+
+    out = Path(args.out)
+    if out.exists() and not args.overwrite:  # refuse before minutes of training
+        raise InputError(f"{out} exists (use --overwrite to replace it)")
+    console = stderr_console()
+    with console.status(f"reading {args.data} and computing features"):
+        table = _table(args.data)
+    with console.status(
+        f"training nine classifiers ({args.features} features, {args.split} split)"
+    ):
+        model, result = train(table, args.features, args.split, args.seed)
+    _report_skipped(result["skipped_actions"], "was left out of training")
+    save_model(model, out, overwrite=args.overwrite)
+    if args.json:
+        print_json(result)
+        return 0
+    print(f"{args.split} split, {args.features} features, test part:")
+    _print_scores(result)
+    print(f"wrote {out}")
+    return 0
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from graspsim.learn.evaluate import plot_accuracy, plot_confusions
+    from graspsim.learn.persist import check_rows, load_model
+
+    model = load_model(Path(args.model))
+    with stderr_console().status(f"reading {args.data} and computing features"):
+        table = _table(args.data)
+    rows, not_trained = check_rows(model, table.rows)
+    if not_trained:
+        sys.stderr.write(
+            f"warning: not evaluated (the model lacks them): {', '.join(not_trained)}\n"
+        )
+    result = {
+        "features": model.schema.id,
+        "dataset_sha256": table.sha256,
+        "training_data": table.sha256 == model.card["dataset"]["sha256"],
+        **model.evaluate(rows),
+        "not_evaluated": not_trained,
+    }
+    if args.plots:
+        plots, name = Path(args.plots), Path(args.data).name
+        bars = plot_accuracy(result, plots / "accuracy.png", f"{name}: {model.schema.id} features")
+        matrices = plot_confusions(result, plots / "confusion.png", f"{name}: the three, the vote")
+        result["plots"] = [str(bars), str(matrices)]
+    if args.json:
+        print_json(result)
+        return 0
+    if result["training_data"]:
+        print("note: this is the model's training data (its test part is in the model card)")
+    _print_scores(result)
+    for path in result.get("plots", []):
+        print(f"wrote {path}")
+    return 0
+
+
+def cmd_label(args: argparse.Namespace) -> int:
+    from graspsim.assets.objects import get_object
+    from graspsim.errors import InputError
+    from graspsim.learn.apply import check_applicable, rank_grasps
+    from graspsim.learn.persist import load_model
+    from graspsim.sim.label import ACTIONS
+
+    if args.action not in ACTIONS:
+        raise InputError(f"unknown action {args.action!r} (choose from {', '.join(ACTIONS)})")
+    model = load_model(Path(args.model))
+    record = get_object(args.object)
+    check_applicable(model, record, args.action)
+    console = stderr_console()
+    with console.status(f"sampling and classifying {args.n} grasps of {record.name}") as status:
+        on_verified = lambda i: status.update(f"physics on grasp {i} of {args.top}")  # noqa: E731
+        result = rank_grasps(
+            model, record, args.action, n=args.n, top=args.top, seed=args.seed,
+            verify=args.verify, on_verified=on_verified,
+        )  # fmt: skip
+    if args.json:
+        print_json(result)
+        return 0
+    print(
+        f"{record.name}, {args.action}: {result['feasible']} of {result['sampled']} sampled grasps "
+        f"feasible (the vote: at least 2 of 3); the best {len(result['grasps'])}:"
+    )
+    for grasp in result["grasps"]:
+        pose = " ".join(f"{v:.4f}" for v in grasp["pose"])
+        physics = grasp.get("physics")
+        verdict = "" if physics is None else f"  physics: {physics['reason']}"
+        print(f"  score {grasp['score']:.3f}  pose {pose}{verdict}")
+    if result["verified"] is not None:
+        v = result["verified"]
+        print(f"physics confirms {v['confirmed']} of {v['checked']}")
+    return 0
 
 
 def register(commands: argparse._SubParsersAction) -> None:
-    """Adds nothing yet: the learning commands land with issue 7."""
+    train = add_command(
+        commands, "train", "train F(grasp, action, object): nine classifiers and their vote",
+        "graspsim train data.h5 --out model --split object --features geometric --json",
+    )  # fmt: skip
+    train.add_argument("data", help="a dataset from `graspsim generate`")
+    train.add_argument("--out", required=True, metavar="MODEL_DIR")
+    train.add_argument(
+        "--split", choices=["random", "object", "family"], default="random",
+        help="random: 80/20 of grasps (the paper's); object, family: held out whole",
+    )  # fmt: skip
+    train.add_argument(
+        "--features", choices=["paper", "geometric"], default="paper",
+        help="paper: pose + label-encoded object and action; geometric: transfers",
+    )  # fmt: skip
+    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--overwrite", action="store_true", help="replace an existing MODEL_DIR")
+    train.add_argument("--json", action="store_true")
+    train.set_defaults(run=cmd_train)
+
+    evaluate = add_command(
+        commands, "evaluate", "score a trained model's nine classifiers and votes on a dataset",
+        "graspsim evaluate model other.h5 --plots figures/ --json",
+    )  # fmt: skip
+    evaluate.add_argument("model", metavar="MODEL_DIR")
+    evaluate.add_argument("data", help="a dataset from `graspsim generate`")
+    evaluate.add_argument("--plots", metavar="DIR", help="write accuracy.png and confusion.png")
+    evaluate.add_argument("--json", action="store_true")
+    evaluate.set_defaults(run=cmd_evaluate)
+
+    label = add_command(
+        commands, "label", "rank sampled grasps of an object for an action by the vote",
+        "graspsim label model --object mug_classic --action pour -n 200 --top 10 --verify --json",
+    )  # fmt: skip
+    label.add_argument("model", metavar="MODEL_DIR")
+    label.add_argument("--object", required=True, help="a built-in or imported object")
+    label.add_argument("--action", required=True, help="lift, clean, serve, pour, push or pull")
+    label.add_argument("-n", type=positive_int, default=200, help="grasps to sample")
+    label.add_argument("--top", type=positive_int, default=10, help="how many to return")
+    label.add_argument("--seed", type=int, default=0)
+    label.add_argument(
+        "--verify", action="store_true", help="simulate the top K and count confirmations"
+    )
+    label.add_argument("--json", action="store_true")
+    label.set_defaults(run=cmd_label)

@@ -1,0 +1,114 @@
+"""The application phase (the paper's Sec. III-C): grasps of an object, filtered and ranked by F.
+
+For an object (built-in or imported) and an action: sample ``n`` antipodal grasps, compute
+their features, let the vote of the three classify them, keep those at least two of three call
+valid, and rank them by the mean ``P(valid)`` of the three (the soft vote's score). With
+``verify``, physics labels the top ``k`` (``graspsim.sim.label.label_grasp``, the very trial a
+dataset runs) and the report says how many it confirms.
+
+An action is rolled out only from a grasp that held the object up (``lift_failed`` otherwise),
+so when the model also learnt ``lift`` a grasp must pass both votes, and its score is the smaller
+of its two scores: a grasp F thinks would pour well, were it held, but would not hold, is not
+offered. (A lift that held but slipped a little is invalid for ``lift`` yet may still pour: the
+rare valid grasp this gate drops is the price of the picks physics confirms.)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from graspsim.assets.objects import ObjectRecord
+from graspsim.errors import InputError
+from graspsim.learn.features import grasp_columns
+from graspsim.learn.shape import ObjectShape
+from graspsim.learn.train import TrainedModel
+
+
+def check_applicable(model: TrainedModel, record: ObjectRecord, action: str) -> None:
+    """Refuse an action F was not trained for, or an object a ``paper`` model cannot encode."""
+    if action not in model.actions:
+        skipped = model.card.get("skipped_actions", {})
+        why = (
+            f" (its training data had a single class: {skipped[action]})"
+            if action in skipped
+            else ""
+        )
+        raise InputError(
+            f"the model was not trained for {action!r}{why}; it knows {', '.join(model.actions)}"
+        )
+    if model.schema.encodes_object and record.name not in model.known_objects:
+        raise InputError(
+            f"a 'paper' model label-encodes the objects it was trained on and has no code for "
+            f"{record.name!r}: train with --features geometric to label unseen objects"
+        )
+
+
+def rank_grasps(
+    model: TrainedModel,
+    record: ObjectRecord,
+    action: str,
+    *,
+    n: int = 200,
+    top: int = 10,
+    seed: int = 0,
+    verify: bool = False,
+    on_verified: Callable[[int], None] | None = None,
+    world=None,
+) -> dict:
+    """``{"object", "action", "grasps": [{"pose", "score", "votes"}, ...], "verified"}``."""
+    from graspsim.sampling import sample_grasps
+    from graspsim.scene.hand_world import TrialWorld
+
+    check_applicable(model, record, action)
+    if world is None:  # one compiled world samples and verifies
+        world = TrialWorld.build(record)
+    grasps = sample_grasps(record, n, seed=seed, sampler="antipodal", world=world)
+    if len(grasps) == 0:
+        raise InputError(f"no collision-free grasp of {record.name!r} was found")
+    rows = grasp_columns(ObjectShape.from_record(record), grasps.poses)
+    rows["object"] = record.name
+    rows["family"] = record.family
+    needed = [action] + (["lift"] if action != "lift" and "lift" in model.actions else [])
+    votes, scores = [], []
+    for name in needed:
+        X = rows.assign(action=name)[model.schema.columns]
+        votes.append(model.vote.votes(X).sum(axis=1))
+        scores.append(model.soft_vote.valid_score(X))
+    passed = np.all([2 * v > len(model.selected) for v in votes], axis=0)
+    score = np.min(scores, axis=0)
+    votes = votes[0]
+    feasible = np.flatnonzero(passed)
+    ranked = feasible[np.argsort(-score[feasible], kind="stable")][:top]
+    chosen = [
+        {
+            "pose": [round(float(v), 6) for v in grasps.poses[i]],
+            "score": round(float(score[i]), 4),
+            "votes": int(votes[i]),
+        }
+        for i in ranked
+    ]
+    result = {
+        "object": record.name,
+        "action": action,
+        "sampled": len(grasps),
+        "feasible": int(len(feasible)),
+        "grasps": chosen,
+        "verified": None,
+    }
+    if verify:
+        from graspsim.sim.label import label_grasp
+
+        confirmed = 0
+        for i, grasp in enumerate(chosen):
+            try:
+                physics = label_grasp(record, grasp["pose"], action, world=world)["results"][action]
+                grasp["physics"] = {"valid": bool(physics["valid"]), "reason": physics["reason"]}
+            except InputError as exc:  # e.g. wider than the gripper opens: physics refuses it
+                grasp["physics"] = {"valid": False, "reason": f"refused: {exc}"}
+            confirmed += grasp["physics"]["valid"]
+            if on_verified is not None:
+                on_verified(i + 1)
+        result["verified"] = {"checked": len(chosen), "confirmed": int(confirmed)}
+    return result

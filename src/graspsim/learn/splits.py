@@ -1,0 +1,100 @@
+"""Train / validation / test splits of the learning table that keep groups whole.
+
+Three kinds, each a :class:`~sklearn.model_selection.GroupShuffleSplit` over a group column:
+
+- ``random``: the paper's 80/20 split, of grasps rather than rows: all the actions of a grasp
+  fall on one side (a row of ``pour`` in test whose ``lift`` row trained the model would leak);
+- ``object``: whole objects held out: how F does on objects it never saw;
+- ``family``: whole families held out: how F does on kinds of objects it never saw.
+
+The test part is ``test_size`` of the groups; the validation part is ``validation_size`` of the
+remaining groups, split the same way (so choosing the three best also measures transfer to
+unseen objects under the object split). Models are chosen on validation, never on test.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from sklearn.model_selection import GroupShuffleSplit
+
+from graspsim.errors import InputError
+
+GROUP_COLUMN = {"random": "grasp", "object": "object", "family": "family"}
+SPLITS = tuple(GROUP_COLUMN)
+PLURAL = {"grasp": "grasps", "object": "objects", "family": "families"}
+
+
+@dataclass(frozen=True)
+class Split:
+    """Row indices of each part: ``fit`` + ``validation`` = ``train``; ``test`` apart."""
+
+    kind: str
+    seed: int
+    fit: np.ndarray
+    validation: np.ndarray
+    test: np.ndarray
+
+    @property
+    def train(self) -> np.ndarray:
+        return np.sort(np.concatenate([self.fit, self.validation]))
+
+    @property
+    def group_column(self) -> str:
+        return GROUP_COLUMN[self.kind]
+
+    def groups(self, rows: pd.DataFrame, part: str) -> list:
+        """The groups (grasps, objects or families) that lie in ``part`` of ``rows``."""
+        return sorted(rows[self.group_column].to_numpy()[getattr(self, part)].tolist())
+
+    def to_dict(self, rows: pd.DataFrame) -> dict:
+        """The split as the model card keeps it: kind, seed, and which groups lie where."""
+        counts = {part: int(len(getattr(self, part))) for part in ("fit", "validation", "test")}
+        out = {"kind": self.kind, "seed": self.seed, "rows": counts}
+        if self.kind != "random":
+            for part in ("fit", "validation", "test"):
+                out[f"{part}_{PLURAL[self.group_column]}"] = sorted(set(self.groups(rows, part)))
+        return out
+
+
+def _group_split(groups: np.ndarray, size: float, seed: int):
+    splitter = GroupShuffleSplit(n_splits=1, test_size=size, random_state=seed)
+    return next(splitter.split(np.zeros(len(groups)), groups=groups))
+
+
+def make_split(
+    rows: pd.DataFrame,
+    kind: str,
+    seed: int = 0,
+    *,
+    test_size: float = 0.2,
+    validation_size: float = 0.2,
+    test_groups: Sequence | None = None,
+) -> Split:
+    """Split ``rows`` (with columns ``grasp``, ``object``, ``family``) into fit/validation/test.
+
+    ``test_groups`` holds out exactly those groups instead of drawing them (to compare two
+    tables on the same test rows); validation is drawn from the rest as usual.
+    """
+    if kind not in GROUP_COLUMN:
+        raise InputError(f"unknown split {kind!r} (choose from {', '.join(SPLITS)})")
+    groups = rows[GROUP_COLUMN[kind]].to_numpy()
+    if len(np.unique(groups)) < 3:
+        what = PLURAL[GROUP_COLUMN[kind]]
+        raise InputError(
+            f"the {kind} split needs at least 3 {what} (fit, validation, test), "
+            f"the data has {len(np.unique(groups))}"
+        )
+    if test_groups is None:
+        train, test = _group_split(groups, test_size, seed)
+    else:
+        held_out = np.isin(groups, np.asarray(list(test_groups), dtype=groups.dtype))
+        train, test = np.flatnonzero(~held_out), np.flatnonzero(held_out)
+        if not test.size or len(np.unique(groups[train])) < 2:
+            raise InputError("the asked test groups leave no test part or too few to train on")
+    # A second, independent stream carves the validation groups out of the training groups.
+    fit, validation = _group_split(groups[train], validation_size, seed + 1)
+    return Split(kind, seed, np.sort(train[fit]), np.sort(train[validation]), np.sort(test))

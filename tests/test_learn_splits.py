@@ -1,0 +1,81 @@
+"""Splits keep grasps, objects and families whole across fit, validation and test."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from graspsim.errors import InputError
+from graspsim.learn.splits import GROUP_COLUMN, SPLITS, make_split
+
+
+@pytest.fixture(scope="module")
+def rows() -> pd.DataFrame:
+    """12 objects in 4 families, 10 grasps each, 3 actions per grasp."""
+    objects = [f"obj{i}" for i in range(12)]
+    families = {name: f"fam{i % 4}" for i, name in enumerate(objects)}
+    grasp = np.repeat(np.arange(120), 3)
+    obj = np.repeat(np.repeat(objects, 10), 3)
+    return pd.DataFrame(
+        {
+            "grasp": grasp,
+            "object": obj,
+            "family": [families[o] for o in obj],
+            "action": np.tile(["lift", "pour", "push"], 120),
+        }
+    )
+
+
+@pytest.mark.parametrize("kind", SPLITS)
+def test_parts_cover_every_row_once_and_share_no_group(rows, kind):
+    split = make_split(rows, kind, seed=3)
+    parts = [split.fit, split.validation, split.test]
+    assert sorted(np.concatenate(parts).tolist()) == list(range(len(rows)))
+    assert all(len(part) for part in parts)
+    column = GROUP_COLUMN[kind]
+    groups = [set(rows[column].to_numpy()[part]) for part in parts]
+    assert not groups[0] & groups[1] and not groups[0] & groups[2] and not groups[1] & groups[2]
+    # No grasp is ever split, whatever the kind: its actions travel together.
+    grasps = [set(rows["grasp"].to_numpy()[part]) for part in parts]
+    assert not grasps[0] & grasps[1] and not grasps[0] & grasps[2] and not grasps[1] & grasps[2]
+    assert np.array_equal(split.train, np.sort(np.concatenate([split.fit, split.validation])))
+
+
+def test_sizes_follow_the_fractions(rows):
+    split = make_split(rows, "object", seed=0)
+    assert len(set(split.groups(rows, "test"))) == 3  # ceil(0.2 * 12)
+    assert len(set(split.groups(rows, "validation"))) == 2  # ceil(0.2 * 9)
+    random = make_split(rows, "random", seed=0)
+    assert len(random.test) == 3 * 24
+
+
+def test_seeded(rows):
+    a, b = make_split(rows, "family", seed=1), make_split(rows, "family", seed=1)
+    assert np.array_equal(a.test, b.test) and np.array_equal(a.validation, b.validation)
+    others = {tuple(make_split(rows, "object", seed=s).test) for s in range(5)}
+    assert len(others) > 1
+
+
+def test_too_few_groups_and_unknown_kind(rows):
+    two = rows[rows["family"].isin(["fam0", "fam1"])]
+    with pytest.raises(InputError, match="at least 3 families"):
+        make_split(two, "family")
+    with pytest.raises(InputError, match="unknown split"):
+        make_split(rows, "by_colour")
+
+
+def test_card_names_the_held_out_groups(rows):
+    split = make_split(rows, "object", seed=0)
+    card = split.to_dict(rows)
+    assert card["kind"] == "object" and card["seed"] == 0
+    assert set(card["test_objects"]) == set(split.groups(rows, "test"))
+    assert sum(card["rows"].values()) == len(rows)
+
+
+def test_fixed_test_groups(rows):
+    split = make_split(rows, "object", seed=0, test_groups=["obj3", "obj7"])
+    assert set(split.groups(rows, "test")) == {"obj3", "obj7"}
+    assert not {"obj3", "obj7"} & set(split.groups(rows, "fit") + split.groups(rows, "validation"))
+    with pytest.raises(InputError, match="no test part"):
+        make_split(rows, "object", test_groups=["no_such_object"])
