@@ -34,8 +34,28 @@ TITLE = "# Labels a person would sign"
 HEADING = "## Census"
 POURING_FAMILIES = {"cup", "mug", "glass", "jug", "bottle", "can"}
 
-# Why a family misses an expectation, where physics shows it (filled from the census itself).
-EXPLAINED: dict[tuple[str, str], str] = {}
+# Why a family misses an expectation: what physics showed when the grasps were watched.
+_PLATE = (
+    "no grasp exists to label: a plate lies flat, 20 to 25 mm tall, and the sampler finds no "
+    "candidate whose open gripper (110 mm pads, fingers 50 mm wide) clears both the plate and "
+    "the table at the grasp and along the last 10 cm of the approach (`graspsim grasps sample "
+    "plate_dinner -n 4` finds none). A person slides a plate to the table's edge first; the "
+    "floating gripper has no such move, so a plate can be neither thrown away nor slid here."
+)
+EXPLAINED: dict[tuple[str, str], str] = {
+    ("jug", "pour"): (
+        "a jug's body (100 and 124 mm) is wider than the 85 mm the pads close around, so its "
+        "antipodal grasps are rim pinches from above with a finger in the mouth, or pinches of "
+        "the handle's top with the palm over the mouth: `blocked_opening`. The grasp that pours "
+        "is a side pinch of the handle's outer bar with the fingertips short of the body (the "
+        "sanity suite's *jug by its handle*: held, and its contents reach the glass); it is "
+        "rare among antipodal grasps: 2 of 100 for jug_milk (`python "
+        "experiments/label_census.py --objects jug_milk --grasps 100`)."
+    ),
+    ("plate", "clean"): _PLATE,
+    ("plate", "push"): _PLATE,
+    ("plate", "pull"): _PLATE,
+}
 
 
 def census_object(job: tuple[str, int, int]) -> dict:

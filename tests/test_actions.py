@@ -96,6 +96,12 @@ SANITY = {
         "coke_can", _pose([0, 0, 0.06], [0, 1, 0], [-1, 0, 0]),
         {"lift": True, "pour": True},
     ),
+    # The jug's body is too wide for the pads; its handle's outer bar is pinched from the side,
+    # fingertips short of the body. The strict lift slips ~1 cm; held, it pours.
+    "jug by its handle": (
+        "jug_milk", _pose([0.105, 0, 0.095], [0, 1, 0], [-1, 0, 0]),
+        {"lift": "held", "pour": True, "clean": True},
+    ),
     "mug pinched at its rim, a finger in the mouth": (
         "mug_classic", _pose([-0.0168, 0.039, 0.075], [0, 1, 0], [0, 0, -1]),
         {"lift": True, "pour": "blocked_opening", "clean": True},
@@ -160,12 +166,15 @@ def test_a_failed_lift_that_still_holds_rolls_the_actions_out_with_its_slip():
              "glass around its body"],
 )  # fmt: skip
 def test_labels_do_not_change_when_the_particle_count_doubles(case):
+    """At reference fidelity, where every particle of the count is simulated."""
     name, pose, expected = SANITY[case]
+    reference = dataclasses.replace(DEFAULT, fidelity="reference")
     doubled = dataclasses.replace(
-        DEFAULT, contents=dataclasses.replace(DEFAULT.contents, count=2 * DEFAULT.contents.count)
+        reference,
+        contents=dataclasses.replace(DEFAULT.contents, count=2 * DEFAULT.contents.count),
     )
     actions = ["pour", "serve"]
-    assert _labels(name, pose, actions, doubled) == _labels(name, pose, actions)
+    assert _labels(name, pose, actions, doubled) == _labels(name, pose, actions, reference)
 
 
 @pytest.mark.slow
