@@ -3,8 +3,9 @@
     python experiments/particle_cost.py          # prints a table, writes docs/particle_cost.md
 
 For 0, 16, 32 (the default) and 64 particles it measures, in one run on the side-grasped coke can
-and the mug held around its body: physics steps per second of the lift + pour + serve rollouts,
-and their labels. Counts that change a label are not worth their speed.
+and the mug held around its body, at reference fidelity (every particle simulated throughout):
+physics steps per second of the lift + pour + serve rollouts, and their labels. Counts that
+change a label are not worth their speed.
 """
 
 from __future__ import annotations
@@ -32,8 +33,9 @@ def main() -> None:
     for case, (name, pose) in CASES.items():
         for count in COUNTS:
             config = dataclasses.replace(
-                DEFAULT, contents=dataclasses.replace(DEFAULT.contents, count=count)
-            )
+                DEFAULT, fidelity="reference",
+                contents=dataclasses.replace(DEFAULT.contents, count=count),
+            )  # fmt: skip
             world = TrialWorld.build(get_object(name), config, contents=count > 0)
             start = time.perf_counter()
             result = label_grasp(name, pose, "pour,serve", config=config, world=world)
