@@ -501,6 +501,8 @@ def main(argv: list[str] | None = None) -> None:
                         help="take an existing --data file as it is")  # fmt: skip
     parser.add_argument("--with-generated", type=int, default=0, metavar="K",
                         help="also on built-ins + K generated objects per family")  # fmt: skip
+    parser.add_argument("--generated-grasps-per-object", type=int, default=0, metavar="N",
+                        help="grasps per generated object (default: as the built-ins)")  # fmt: skip
     parser.add_argument("--generated-families", default="",
                         help="comma list (default: every family)")  # fmt: skip
     parser.add_argument("--verify-top", type=int, default=10)
@@ -549,7 +551,9 @@ def main(argv: list[str] | None = None) -> None:
         times["objects generate"] = time.perf_counter() - t
         # Only the new objects are labelled: the built-ins' rows come from the first dataset.
         gen_data = data.with_name(data.stem + "_generated.h5")
-        times["generate (the generated objects)"] = generate(",".join(names), args, gen_data)
+        per_object = args.generated_grasps_per_object or args.grasps_per_object
+        gen_args = argparse.Namespace(**{**vars(args), "grasps_per_object": per_object})
+        times["generate (the generated objects)"] = generate(",".join(names), gen_args, gen_data)
         gen_ds = dataset.open(gen_data)
         both = LabelledTable.concat([table, LabelledTable.from_dataset(gen_ds)])
         gen_runs = {}
@@ -573,7 +577,7 @@ def main(argv: list[str] | None = None) -> None:
             "runs": gen_runs,
             "grasps": len(gen_ds),
             "sha256": gen_ds.sha256,
-            "command": "graspsim " + " ".join(generate_args(",".join(names), args, gen_data)),
+            "command": "graspsim " + " ".join(generate_args(",".join(names), gen_args, gen_data)),
             "same_physics": gen_ds.config.get("sim") == ds.config.get("sim"),
         }
 

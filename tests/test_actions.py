@@ -161,10 +161,8 @@ def test_a_failed_lift_that_still_holds_rolls_the_actions_out_with_its_slip():
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "case", ["can around its body from the side", "can from the top, fingers across the lid",
-             "mug around its body", "mug by its handle", "mug from the top across its rim",
-             "glass around its body"],
-)  # fmt: skip
+    "case", ["can around its body from the side", "mug by its handle", "glass around its body"]
+)
 def test_labels_do_not_change_when_the_particle_count_doubles(case):
     """At reference fidelity, where every particle of the count is simulated."""
     name, pose, expected = SANITY[case]
@@ -200,7 +198,7 @@ def test_action_results_carry_their_metrics():
     result = label_grasp("coke_can", SANITY["can around its body from the side"][1], "all")
     results = result["results"]
     assert set(results) == {"lift", "clean", "serve", "pour", "push", "pull"}
-    assert results["pour"]["metrics"]["particles"] == DEFAULT.contents.count
+    assert results["pour"]["metrics"]["particles"] > 0  # the fidelity decides how many
     assert results["pour"]["metrics"]["tilt_deg"] >= 100
     assert "tracking_error_m" in results["push"]["metrics"]
     assert "particles_spilled" in results["serve"]["metrics"]

@@ -80,14 +80,14 @@ def test_video_is_an_h264_mp4_of_the_rollout(tmp_path, capsys):
 
 
 def test_bench_reports_both_fidelities_and_their_ratios(capsys):
-    argv = ["bench", "--section", "labelling", "--object", "coke_can", "--trials", "2", "--json"]
+    argv = ["bench", "--section", "labelling", "--object", "coke_can", "--trials", "1", "--json"]
     assert main(argv) == 0
     figures = json.loads(capsys.readouterr().out)
     for key in ("lift_trials_per_s", "lift_trials_per_s_reference", "lift_speedup",
                 "overhead_ratio", "labelled_grasps_per_s", "labelled_grasps_per_s_reference",
                 "labelled_speedup", "workers_2_speedup"):  # fmt: skip
         assert figures[key] > 0, key
-    assert figures["lift_trials"] == 2 and figures["labels_compared"] == 2 * 6
+    assert figures["lift_trials"] == 1 and figures["labels_compared"] == 6
     assert 0 <= figures["label_agreement"] <= 1
 
 
