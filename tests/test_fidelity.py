@@ -155,8 +155,8 @@ def test_a_label_does_not_depend_on_the_grasps_simulated_before(fidelity):
     world = TrialWorld.build(record, config)
     poses = sample_grasps(record, 3, seed=1, world=world).poses
     first = label_in_world(world, poses[0], ACTIONS)
-    for pose in poses[1:]:
-        label_in_world(world, pose, ACTIONS)
+    for pose, actions in zip(poses[1:], (["pour"], ["serve"]), strict=True):
+        label_in_world(world, pose, actions)  # a rollout with contents last
     again = label_in_world(world, poses[0], ACTIONS)
     fresh = label_in_world(TrialWorld.build(record, config), poses[0], ACTIONS)
     as_text = [json.dumps(r, sort_keys=True) for r in (first, again, fresh)]

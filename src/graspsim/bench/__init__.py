@@ -20,6 +20,7 @@ from graspsim.errors import InputError
 SECTIONS: dict[str, str] = {
     "labelling": "graspsim.bench.labelling",
     "learning": "graspsim.bench.learning",
+    "planning": "graspsim.bench.planning",
 }
 
 

@@ -18,7 +18,7 @@ state of one is a prefix of the other's.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import mujoco
@@ -30,73 +30,14 @@ from graspsim.config import DEFAULT, Config
 from graspsim.errors import ModelError
 from graspsim.frames import matrix_to_pose7, pose7_to_matrix
 from graspsim.scene.kitchen import OBJECT_SPOT, add_object, compile_model, kitchen_arena
+from graspsim.scene.world import CompiledScene, ObjectWorld, _id
 
 HAND = "floating_gripper/"
 FINGERS = HAND + gripper_model.PREFIX
 PARKED_POSITION = np.array([0.0, 0.0, 2.0])  # far above the table: out of the way while settling
 
 
-def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
-    index = mujoco.mj_name2id(model, kind, name)
-    if index < 0:
-        raise ModelError(f"trial model has no {kind.name[6:].lower()} {name!r}")
-    return index
-
-
-def _is_under(model: mujoco.MjModel, body: int, ancestor: int) -> bool:
-    while body > 0:
-        if body == ancestor:
-            return True
-        body = model.body_parentid[body]
-    return False
-
-
-# Geom roles, for counting contacts by meaning: nothing in particular, the object's colliders,
-# the rest of the hand, the left pad, the right pad, the table.
-_NONE, _OBJECT, _HAND, _LEFT, _RIGHT, _TABLE = range(6)
-_ROLES = 6
-
-
-@dataclass
-class CompiledScene:
-    """One compiled model of the world, its data, and which geoms and bodies are whose."""
-
-    model: mujoco.MjModel
-    data: mujoco.MjData
-    is_gripper_geom: np.ndarray  # (ngeom,) bool
-    is_object_geom: np.ndarray  # (ngeom,) bool, colliders only
-    particle_bodies: np.ndarray  # body ids
-    is_particle_geom: np.ndarray  # (ngeom,) bool
-    geom_role: np.ndarray  # (ngeom,) int, one of the roles above
-
-    @classmethod
-    def of(
-        cls, model: mujoco.MjModel, object_body: int, mount_body: int, pads: tuple[int, int],
-        table: int,
-    ) -> CompiledScene:  # fmt: skip
-        owner = model.geom_bodyid
-        hand = [b for b in range(model.nbody) if _is_under(model, b, mount_body)]
-        particles = np.array(
-            [b for b in range(model.nbody) if model.body(b).name.startswith("particle_")],
-            dtype=int,
-        )
-        is_gripper = np.isin(owner, hand)
-        is_object = (owner == object_body) & (model.geom_contype > 0)
-        role = np.full(model.ngeom, _NONE)
-        role[is_object], role[is_gripper] = _OBJECT, _HAND
-        role[pads[0]], role[pads[1]], role[table] = _LEFT, _RIGHT, _TABLE
-        return cls(
-            model=model,
-            data=mujoco.MjData(model),
-            is_gripper_geom=is_gripper,
-            is_object_geom=is_object,
-            particle_bodies=particles,
-            is_particle_geom=np.isin(owner, particles),
-            geom_role=role,
-        )
-
-
-class TrialWorld:
+class TrialWorld(ObjectWorld):
     """A compiled trial scene (one or, at ``fast`` fidelity, two models) and the ids a trial
     needs. ``model``, ``data`` and the geom masks are those of the active model."""
 
@@ -111,36 +52,20 @@ class TrialWorld:
         thinned: bool = False,
     ) -> None:
         self.record, self.config = record, config
-        m = model
-        obj, body, geom = mujoco.mjtObj, mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_GEOM
-        self.object_body = _id(m, body, f"{record.name}/object")
-        # The free joint sits on the attachment frame, the object body at identity inside it.
-        joint = m.body_jntadr[m.body_parentid[self.object_body]]
-        if joint < 0 or m.jnt_type[joint] != mujoco.mjtJoint.mjJNT_FREE:
-            raise ModelError(f"object {record.name!r} is not on a free joint")
-        self.object_qpos = slice(m.jnt_qposadr[joint], m.jnt_qposadr[joint] + 7)
-        self.object_dof = slice(m.jnt_dofadr[joint], m.jnt_dofadr[joint] + 6)
-        self.mount_body = _id(m, body, HAND + gripper_model.MOUNT_BODY)
-        self.hand_body = _id(m, body, HAND + gripper_model.HAND_BODY)
-        self.grasp_site = _id(m, obj.mjOBJ_SITE, FINGERS + gripper_model.GRASP_SITE)
+        self._bind(model, record, FINGERS)
+        obj, m = mujoco.mjtObj, model
+        self.mount_body = _id(m, obj.mjOBJ_BODY, HAND + gripper_model.MOUNT_BODY)
+        self.hand_body = _id(m, obj.mjOBJ_BODY, HAND + gripper_model.HAND_BODY)
         self.mount_actuators = np.array(
             [_id(m, obj.mjOBJ_ACTUATOR, HAND + n) for n in gripper_model.MOUNT_JOINTS]
         )
-        self.finger_actuators = np.array(
-            [_id(m, obj.mjOBJ_ACTUATOR, FINGERS + n) for n in gripper_model.FINGER_ACTUATORS]
-        )
         mount_joints = [_id(m, obj.mjOBJ_JOINT, HAND + n) for n in gripper_model.MOUNT_JOINTS]
         self.mount_qpos = np.array([m.jnt_qposadr[j] for j in mount_joints])
-        finger_joints = [_id(m, obj.mjOBJ_JOINT, FINGERS + n) for n in gripper_model.FINGER_JOINTS]
-        self.finger_qpos = np.array([m.jnt_qposadr[j] for j in finger_joints])
-        self.left_pad, self.right_pad = (_id(m, geom, FINGERS + p) for p in gripper_model.PADS)
-        self.table_geom = _id(m, geom, "table")
-        ids = (self.object_body, self.mount_body, (self.left_pad, self.right_pad), self.table_geom)
-        self._primary = CompiledScene.of(m, *ids)
+        self._primary = self._scene(m, self.mount_body)
         self._contents = None
         if contents_model is not None:
             _check_prefix(m, contents_model)
-            self._contents = CompiledScene.of(contents_model, *ids)
+            self._contents = self._scene(contents_model, self.mount_body)
         self._active = self._primary
         self.fill = fill  # the particles' fill (object frame), if any model carries them
         self.particle_radius_m = fill.radius_m if fill is not None else 0.0
@@ -148,10 +73,7 @@ class TrialWorld:
         self.last_schedule: Any = None  # the last action rollout's schedule (for benchmarks)
         self.rollout_steps = 0  # physics steps of every action rollout so far
         self._collision_world: TrialWorld | None = None
-        self._bounds = np.asarray(record.mesh.bounds)
-        self.start_state = self._settled_start_state()
-        mujoco.mj_kinematics(self.model, self.data)
-        self._start_object_pose = self.object_pose_world()
+        self._settle_start()
 
     @classmethod
     def build(
@@ -191,30 +113,6 @@ class TrialWorld:
         return cls(record, config, rigid, contents_model=full, fill=fill, thinned=thinned)
 
     # ------------------------------------------------------------------ the active model
-
-    @property
-    def model(self) -> mujoco.MjModel:
-        return self._active.model
-
-    @property
-    def data(self) -> mujoco.MjData:
-        return self._active.data
-
-    @property
-    def is_gripper_geom(self) -> np.ndarray:
-        return self._active.is_gripper_geom
-
-    @property
-    def is_object_geom(self) -> np.ndarray:
-        return self._active.is_object_geom
-
-    @property
-    def particle_bodies(self) -> np.ndarray:
-        return self._active.particle_bodies
-
-    @property
-    def is_particle_geom(self) -> np.ndarray:
-        return self._active.is_particle_geom
 
     @property
     def contents_separate(self) -> bool:
@@ -297,42 +195,13 @@ class TrialWorld:
     def _scenes(self) -> list[CompiledScene]:
         return [self._primary] + ([self._contents] if self._contents is not None else [])
 
-    def get_state(self) -> np.ndarray:
-        spec = mujoco.mjtState.mjSTATE_INTEGRATION
-        state = np.empty(mujoco.mj_stateSize(self.model, spec))
-        mujoco.mj_getState(self.model, self.data, state, spec)
-        return state
+    # ------------------------------------------------------------------ frames
 
     def set_state(self, state: np.ndarray) -> None:
         """Restore a state taken by :meth:`get_state` in the primary model (trials and their
         snapshots always are: contents are inserted only within a rollout)."""
         self._activate_primary()
-        mujoco.mj_setState(self.model, self.data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
-        mujoco.mj_forward(self.model, self.data)
-
-    # ------------------------------------------------------------------ frames
-
-    def object_pose_world(self) -> np.ndarray:
-        """4x4 ``T_world_object`` of the current state (from its free joint's qpos)."""
-        q = self.data.qpos[self.object_qpos]
-        transform = np.eye(4)
-        rotation = np.empty(9)
-        # MuJoCo's own conversion: called every tick, and scipy's costs 70 us a call.
-        mujoco.mju_quat2Mat(rotation, q[3:] / np.linalg.norm(q[3:]))
-        transform[:3, :3] = rotation.reshape(3, 3)
-        transform[:3, 3] = q[:3]
-        return transform
-
-    def grasp_pose_world(self) -> np.ndarray:
-        """4x4 ``T_world_grasp`` of the gripper's grasp site now."""
-        transform = np.eye(4)
-        transform[:3, :3] = self.data.site_xmat[self.grasp_site].reshape(3, 3)
-        transform[:3, 3] = self.data.site_xpos[self.grasp_site]
-        return transform
-
-    def start_object_pose_world(self) -> np.ndarray:
-        """``T_world_object`` of the settled start state (the state now is left alone)."""
-        return self._start_object_pose.copy()
+        super().set_state(state)
 
     def place_gripper(self, grasp_world: np.ndarray) -> None:
         """Put the grasp frame (4x4, world) at the mount: joint offsets then move from there."""
@@ -341,76 +210,6 @@ class TrialWorld:
             gripper_model.set_floating_gripper_pose(scene.model, pose, HAND)
 
     # ------------------------------------------------------------------ contacts
-
-    @property
-    def n_particles(self) -> int:
-        return len(self.particle_bodies)
-
-    def particle_positions(self) -> np.ndarray:
-        """World positions of the particles now, shape (n, 3)."""
-        return self.data.xpos[self.particle_bodies]
-
-    def particles_in_object(self) -> np.ndarray:
-        """Which particles are inside the object's bounding box (object frame), shape (n,)."""
-        if not self.n_particles:
-            return np.zeros(0, dtype=bool)
-        transform = self.object_pose_world()
-        # p_object = R^T (p_world - t), row-wise.
-        local = (self.particle_positions() - transform[:3, 3]) @ transform[:3, :3]
-        lower, upper = self._bounds
-        return np.all((local >= lower) & (local <= upper), axis=1)
-
-    def pad_gap(self) -> float:
-        return gripper_model.pad_gap(self.model, self.data, FINGERS)
-
-    def contact_summary(self) -> dict[str, float]:
-        """Counts of pad-object and gripper-table contacts, and the deepest gripper penetration."""
-        d = self.data
-        n = d.ncon
-        if n == 0:
-            return {"left": 0, "right": 0, "table": 0, "other": 0, "penetration": 0.0}
-        pairs = d.contact.geom[:n]  # (n, 2) geom ids
-        # One count per unordered pair of roles (every tick of every rollout reads this).
-        roles = self._active.geom_role[pairs]
-        counts = np.bincount(roles.min(axis=1) * _ROLES + roles.max(axis=1), minlength=_ROLES**2)
-
-        def pair(a: int, b: int) -> int:
-            return int(counts[min(a, b) * _ROLES + max(a, b)])
-
-        left, right = pair(_LEFT, _OBJECT), pair(_RIGHT, _OBJECT)
-        table = pair(_HAND, _TABLE) + pair(_LEFT, _TABLE) + pair(_RIGHT, _TABLE)
-        other = pair(_HAND, _OBJECT)
-        depth = -d.contact.dist[:n][(roles >= _HAND).any(axis=1)]
-        return {
-            "left": left,
-            "right": right,
-            "table": table,
-            "other": other,
-            "penetration": float(depth.max()) if depth.size else 0.0,
-        }
-
-    def object_touches_table(self) -> bool:
-        d = self.data
-        n = d.ncon
-        if n == 0:
-            return False
-        g1, g2 = d.contact.geom1[:n], d.contact.geom2[:n]
-        table = (g1 == self.table_geom) | (g2 == self.table_geom)
-        return bool(np.any(table & (self.is_object_geom[g1] | self.is_object_geom[g2])))
-
-    def gripper_contact_extremes(self) -> tuple[int, float]:
-        """(gripper-table contact count, deepest gripper penetration in m) of the current state."""
-        d = self.data
-        n = d.ncon
-        if n == 0:
-            return 0, 0.0
-        contact = d.contact
-        g1, g2 = contact.geom1[:n], contact.geom2[:n]
-        gripper = self.is_gripper_geom[g1] | self.is_gripper_geom[g2]
-        if not gripper.any():
-            return 0, 0.0
-        table = int(np.sum(gripper & ((g1 == self.table_geom) | (g2 == self.table_geom))))
-        return table, float(-contact.dist[:n][gripper].min())
 
     def open_gripper_collides(self, grasp_world: np.ndarray, depth_m: float) -> bool:
         """Does the open gripper at ``grasp_world`` overlap the object, the table or a prop?"""

@@ -68,6 +68,7 @@ def run_lift(
 
     ``on_tick`` is called after every control tick (for rendering); it must not change state.
     """
+    world.set_state(world.start_state)  # the primary model, at the settled start
     m, d = world.model, world.data
     config, criteria = world.config.trial, world.config.lift
     pose = normalize_pose7(grasp_object)

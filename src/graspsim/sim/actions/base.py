@@ -237,6 +237,7 @@ def roll_out(world: Any, plan: ActionPlan, on_tick: TickCallback | None = None) 
         ):
             trace.stopped_early = tick < len(schedule) - 1
             break
+    world.remove_contents()  # between rollouts a world is always in its primary model
     return trace
 
 

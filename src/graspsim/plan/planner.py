@@ -1,0 +1,330 @@
+"""Everything the arm decides before physics runs: goals, IK, the path, the action's feasibility.
+
+For one grasp (pose7, object frame) and one action, :meth:`ArmPlanner.plan`
+
+1. composes the goals, ``T_world_grasp = T_world_object @ T_object_grasp`` and the pre-grasp
+   ``pregrasp_distance_m`` back along the approach (:mod:`graspsim.plan.goals`);
+2. solves the pre-grasp with mink (:class:`~graspsim.plan.ik.ArmIK`, seeded random restarts),
+   the object an obstacle like everything else;
+3. follows the lift trial's own schedule (approach, close, lift ``lift_height_m``, hold; the
+   tugs of the floating-gripper validation are left out) by differential IK from there
+   (:mod:`graspsim.plan.track`), so the grasp configuration is where the straight approach
+   ends. The approach must end within the IK tolerances, free of contact but for the pads'
+   with the object; the lift must end within them too;
+4. checks that the arm can carry out the action: the action's planner runs on the *predicted*
+   lifted state (the object moved rigidly with the hand, the fingers at the grasp's width),
+   and its schedule is followed by the same tracker; the hand may lag no more than
+   ``lag_tolerance_m`` behind any target while it moves (an arm pressed against a joint limit
+   falls decimetres behind), must have caught up within ``settled_tolerance_m`` by the end of
+   every hold (a pull that leaves the hand 1 cm above the table lifts the object off it), and
+   no torso or arm link may touch anything on the way. Where the arm
+   cannot keep up, the schedule is slowed down by 2, then 3
+   (:func:`~graspsim.plan.retime.stretch`: the same path, slower); the first speed that passes
+   is kept. For ``pour``, each tilt sense (planned, mirrored) is checked; the feasible ones are
+   kept, in that order;
+5. plans the transit from the ready pose to the pre-grasp with RRTConnect
+   (:mod:`graspsim.plan.rrt`) and times it within the velocity limits
+   (:mod:`graspsim.plan.trajectory`).
+
+If step 3 or 4 fails, the next pre-grasp solution (the next restart) is tried, up to
+``max_solutions`` of them (an action the arm cannot follow from three arm postures rarely
+becomes followable from a fourth, and each try costs a full kinematic rollout). The first failure
+that ends the search is raised as a :class:`~graspsim.plan.errors.PlanningError` whose reason
+the result reports: ``unreachable`` (no IK solution, or the motion cannot be followed),
+``arm_collision`` (every solution touches something), ``no_path`` (RRTConnect failed).
+
+Times: ``ik_time_s`` covers steps 2 and 3 (the goal configurations), ``action_check_time_s``
+step 4 (following the action's motion kinematically), ``planning_time_s`` step 5.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from graspsim.assets.gripper import OPEN_CTRL
+from graspsim.frames import invert_transform, matrix_to_pose7, quat_xyzw_to_wxyz
+from graspsim.plan.arm import READY, ArmGroup
+from graspsim.plan.collision import CollisionChecker
+from graspsim.plan.errors import ArmCollision, PlanningError, Unreachable
+from graspsim.plan.goals import grasp_world, pregrasp_world
+from graspsim.plan.ik import ArmIK, IKSettings
+from graspsim.plan.retime import stretch
+from graspsim.plan.rrt import JointPath, RRTSettings, plan_path
+from graspsim.plan.track import TrackedSchedule, hold_ends, track_schedule
+from graspsim.plan.trajectory import Trajectory, time_parameterize
+from graspsim.sampling.width import closing_width
+from graspsim.scene.arm_world import ArmWorld
+from graspsim.sim.actions import ACTIONS
+from graspsim.sim.actions.base import ActionPlan
+from graspsim.sim.actions.pour import plan_pour
+from graspsim.sim.judge import Verdict
+from graspsim.sim.schedule import Schedule, lift_schedule
+from graspsim.sim.trial import LiftResult
+
+ActionPlanner = Callable[..., ActionPlan]
+
+
+@dataclass(frozen=True)
+class ActionVariant:
+    """One way of carrying out the action: its planner, slowed down by ``slowed``."""
+
+    planner: ActionPlanner
+    slowed: int = 1
+
+    def plan(self, world: ArmWorld, lift: LiftResult) -> ActionPlan:
+        return stretch(self.planner(world, lift), self.slowed)
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    ik: IKSettings = field(default_factory=IKSettings)
+    rrt: RRTSettings = field(default_factory=RRTSettings)
+    final_tolerance_m: float = 0.005  # where a tracked motion must end
+    final_tolerance_deg: float = 3.0
+    lag_tolerance_m: float = 0.01  # worst lag behind an action's targets: slower if more
+    settled_tolerance_m: float = 0.003  # the lag left at the end of a hold of hold_s or more
+    hold_s: float = 0.2
+    check_stride: int = 4  # the action's feasibility check follows every 4th tick
+    lift_stride: int = 5  # approach and lift solved every 5th tick, interpolated between
+    slow_factors: tuple[int, ...] = (1, 2, 3)  # the action's speeds tried, fastest first
+    recent_seeds: int = 3  # IK seeds kept from the grasps planned before
+    # The approach and lift near the table: checked every 0.002 rad, arm links kept 2 mm off
+    # (a link a metre out moves 2 mm between checks), slow enough for the servos to hold it.
+    approach_step_rad: float = 0.002
+    approach_clearance_m: float = 0.002
+    max_solutions: int = 3  # pre-grasp solutions tried per grasp
+
+
+def action_planners(action: str) -> list[ActionPlanner]:
+    """The action's planners, in the order the arm tries them (pour: both tilt senses; the
+    lift alone: none)."""
+    if action == "lift":
+        return []
+    if action == "pour":
+        return [plan_pour, functools.partial(plan_pour, mirrored=True)]
+    return [ACTIONS[action].plan]
+
+
+@dataclass
+class PlanningStats:
+    """Time spent on one attempted grasp, whether or not it was planned (seconds)."""
+
+    ik_time_s: float = 0.0
+    action_check_time_s: float = 0.0
+    planning_time_s: float = 0.0
+
+    def to_dict(self) -> dict[str, float]:
+        return {
+            "ik_time_s": round(self.ik_time_s, 4),
+            "action_check_time_s": round(self.action_check_time_s, 4),
+            "planning_time_s": round(self.planning_time_s, 4),
+        }
+
+
+@dataclass
+class GraspPlan:
+    """A grasp the arm can carry out, and everything physics needs to carry it out."""
+
+    grasp: np.ndarray  # pose7, object frame
+    grasp_world: np.ndarray  # 4x4
+    q_pre: np.ndarray
+    q_grasp: np.ndarray
+    path: JointPath
+    transit: Trajectory
+    lift_schedule: Schedule  # hand targets: approach, close, lift, hold
+    lift_joints: TrackedSchedule  # the arm's joint targets for them
+    action_variants: list[ActionVariant]
+    stats: PlanningStats
+
+
+def arm_lift_schedule(grasp: np.ndarray, world: ArmWorld) -> Schedule:
+    """The lift trial's schedule (approach, settle, close, lift, hold) without its tugs."""
+    config = world.config.trial
+    tick_s = config.control_period_steps * world.model.opt.timestep
+    full = lift_schedule(grasp[:3, 2], tick_s, config)
+    end = full.phases["shake"]
+    schedule = Schedule(tick_s=tick_s, mount=full.mount[:end], fingers=full.fingers[:end])
+    schedule.phases = {k: v for k, v in full.phases.items() if v < end}
+    return schedule
+
+
+class ArmPlanner:
+    """Plans grasps of one arm world (see the module docstring)."""
+
+    def __init__(
+        self, world: ArmWorld, rng: np.random.Generator, settings: PlannerSettings | None = None
+    ) -> None:
+        self.world = world
+        self.rng = rng
+        self.settings = settings or PlannerSettings()
+        self.ik = ArmIK(world.kinematic_model, self.settings.ik)
+        self.checker = CollisionChecker(world)
+        self.group = ArmGroup.of(world.model)
+        self.start_q = READY.copy()
+        self.stats = PlanningStats()
+        self.recent: list[np.ndarray] = []  # pre-grasps of the last grasps planned: seeds
+
+    # ------------------------------------------------------------------ steps
+
+    def _within(self, error: tuple[float, float]) -> bool:
+        s = self.settings
+        return error[0] <= s.final_tolerance_m and error[1] <= s.final_tolerance_deg
+
+    def _follow_lift(
+        self, grasp: np.ndarray, schedule: Schedule, q_pre: np.ndarray
+    ) -> TrackedSchedule:
+        """Joint targets of the approach, close and lift from ``q_pre``; PlanningError if they
+        miss the grasp or touch anything but the object with the pads."""
+        close = schedule.phases["close"]
+        stride = self.settings.lift_stride
+        tracked = track_schedule(self.ik, schedule, grasp, q_pre, stride=stride, also=(close - 1,))
+        if not self._within(tracked.error_at(close - 1)) or not self._within(tracked.final_error):
+            raise Unreachable("the straight approach or the lift cannot be followed")
+        s = self.settings
+        path = np.vstack([q_pre, tracked.joints[tracked.solved]])
+        for a, b in zip(path[:-1], path[1:], strict=True):
+            free = self.checker.segment_is_free(
+                a, b, s.approach_step_rad, allow_pads=True, arm_clearance_m=s.approach_clearance_m
+            )
+            if not free:
+                raise ArmCollision("the approach or the lift touches the scene")
+        return tracked
+
+    def _predicted_lift(
+        self, grasp: np.ndarray, pose7: np.ndarray, schedule: Schedule, q_lifted: np.ndarray
+    ) -> LiftResult:
+        """Put the world's data in the state the lift should end in (kinematics only)."""
+        world, d = self.world, self.world.data
+        world.set_state(world.start_state)
+        lifted_target = schedule.mount[-1]
+        lifted = grasp.copy()
+        lifted[:3, 3] += lifted_target[:3]
+        object_world = lifted @ invert_transform(grasp) @ world.start_object_pose_world()
+        self.group.put(d, q_lifted)
+        width, _ = closing_width(world.record.mesh, pose7, 2 * OPEN_CTRL, resolution_m=2e-3)
+        d.qpos[world.finger_qpos] = width / 2
+        d.qpos[world.object_qpos] = _pose_qpos(object_world)
+        mujoco.mj_kinematics(world.model, d)
+        return LiftResult(
+            Verdict(True, "ok"),
+            {},
+            held=True,
+            lifted_mount_target=np.asarray(lifted_target).copy(),
+            grasp_world=grasp,
+        )
+
+    def _followable(self, plan: ActionPlan, lift: LiftResult, q_lifted: np.ndarray) -> bool:
+        s = self.settings
+        stride = s.check_stride * plan.info.get("slowed", 1)  # the original rows, every 4th
+        holds = hold_ends(plan.schedule, round(s.hold_s / plan.schedule.tick_s))
+        tracked = track_schedule(
+            self.ik, plan.schedule, lift.grasp_world, q_lifted, stride=stride, also=tuple(holds)
+        )
+        if tracked.position_error_m.max() > s.lag_tolerance_m:
+            return False
+        if any(tracked.error_at(row)[0] > s.settled_tolerance_m for row in holds):
+            return False  # still off target after holding still: pressed against a limit
+        return all(self.checker.is_free(q, arm_only=True) for q in tracked.joints)
+
+    def _feasible_variants(
+        self, action: str, lift: LiftResult, q_lifted: np.ndarray
+    ) -> list[ActionVariant]:
+        """For each of the action's planners, the fastest speed the arm can follow, if any."""
+        feasible = []
+        factors = self.settings.slow_factors
+        for planner in action_planners(action):
+            plan = planner(self.world, lift)
+            # The slowest first: if the arm cannot follow that, it follows none.
+            if not self._followable(stretch(plan, factors[-1]), lift, q_lifted):
+                continue
+            for factor in factors:
+                if factor == factors[-1] or self._followable(stretch(plan, factor), lift, q_lifted):
+                    feasible.append(ActionVariant(planner, factor))
+                    break
+        return feasible
+
+    # ------------------------------------------------------------------ the plan
+
+    def plan(self, pose7: np.ndarray, action: str) -> GraspPlan:
+        """A :class:`GraspPlan` for ``pose7`` (object frame) and ``action``; PlanningError if
+        the arm cannot carry it out. ``self.stats`` holds the time spent, either way."""
+        self.stats = PlanningStats()
+        try:
+            return self._plan(np.asarray(pose7, dtype=float), action)
+        finally:
+            self.world.set_state(self.world.start_state)
+
+    def _plan(self, pose7: np.ndarray, action: str) -> GraspPlan:
+        world, s = self.world, self.settings
+        grasp = grasp_world(world.start_object_pose_world(), pose7)
+        pre = pregrasp_world(grasp, world.config.trial.pregrasp_distance_m)
+        schedule = arm_lift_schedule(grasp, world)
+        failure: PlanningError | None = None
+        chosen = None
+        clock = time.perf_counter()
+        checking = 0.0
+        try:
+            seeds = np.array([self.start_q, *self.recent])
+            solutions = self.ik.solutions(pre, seeds, self.rng, self.checker.is_free)
+            for tried, solution in enumerate(solutions):
+                if tried == s.max_solutions:
+                    break
+                try:
+                    lift_joints = self._follow_lift(grasp, schedule, solution.q)
+                except PlanningError as error:
+                    failure = failure or error
+                    continue
+                check_started = time.perf_counter()
+                lift = self._predicted_lift(grasp, pose7, schedule, lift_joints.joints[-1])
+                variants = self._feasible_variants(action, lift, lift_joints.joints[-1])
+                checking += time.perf_counter() - check_started
+                if not variants and action != "lift":
+                    failure = Unreachable(f"the arm cannot follow the {action} motion")
+                    continue
+                chosen = (solution.q, lift_joints, variants)
+                break
+        except PlanningError as error:
+            raise failure or error from None
+        finally:
+            self.stats.ik_time_s = time.perf_counter() - clock - checking
+            self.stats.action_check_time_s = checking
+        if chosen is None:
+            assert failure is not None  # the loop ended early only after failed solutions
+            raise failure
+        q_pre, lift_joints, variants = chosen
+        self.recent = [q_pre, *self.recent[: self.settings.recent_seeds - 1]]
+        planning_started = time.perf_counter()
+        try:
+            seed = int(self.rng.integers(2**31 - 1))
+            path = plan_path(self.checker, self.start_q, q_pre, s.rrt, seed=seed)
+            transit = time_parameterize(path.waypoints, self.group.velocity, schedule.tick_s)
+        finally:
+            self.stats.planning_time_s = time.perf_counter() - planning_started
+        close = schedule.phases["close"]
+        return GraspPlan(
+            grasp=pose7,
+            grasp_world=grasp,
+            q_pre=q_pre,
+            q_grasp=lift_joints.joints[close - 1],
+            path=path,
+            transit=transit,
+            lift_schedule=schedule,
+            lift_joints=lift_joints,
+            action_variants=variants,
+            stats=self.stats,
+        )
+
+
+def _pose_qpos(transform: np.ndarray) -> np.ndarray:
+    """A free joint's qpos (x y z qw qx qy qz) for a 4x4 pose."""
+    pose = matrix_to_pose7(transform)
+    return np.concatenate([pose[:3], quat_xyzw_to_wxyz(pose[3:])])
+
+
+__all__ = ["ActionVariant", "ArmPlanner", "GraspPlan", "PlannerSettings", "action_planners"]
