@@ -78,9 +78,7 @@ def main() -> None:
             + f" | {same} of {len(reference)} | {np.nanmean(poured[tilt]):.2f} |"
         )  # fmt: skip
     changed = Counter(
-        (name, a, b)
-        for name, a, b in zip(cases, labels[135.0], reference, strict=True)
-        if a != b
+        (name, a, b) for name, a, b in zip(cases, labels[135.0], reference, strict=True) if a != b
     )
     if changed:
         lines += ["", "Where 135 and 180 degrees disagree (object: label at 135 -> at 180):", ""]

@@ -7,6 +7,7 @@ Every picture is rendered from the simulation the package runs; nothing is drawn
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import matplotlib
@@ -20,6 +21,7 @@ import numpy as np  # noqa: E402
 from scipy.spatial.transform import Rotation  # noqa: E402
 
 from graspsim.assets.objects import list_objects  # noqa: E402
+from graspsim.config import DEFAULT, Config  # noqa: E402
 from graspsim.render import orbit_camera, preview_model, render_image  # noqa: E402
 from graspsim.sampling.antipodal import frame_from_axes  # noqa: E402
 from graspsim.scene import VISUAL_GROUP  # noqa: E402
@@ -50,12 +52,15 @@ def library_sheet(path: Path) -> None:
     plt.close(figure)
 
 
-def rollout_strip(path: Path, object_name: str, pose: list[float], action: str, title: str) -> None:
+def rollout_strip(
+    path: Path, object_name: str, pose: list[float], action: str, title: str,
+    config: Config = DEFAULT,
+) -> None:  # fmt: skip
     """Four frames of a rollout: the lift alone, or (for an action) the action after the lift."""
     import imageio.v2 as imageio
 
     video = path.with_suffix(".mp4")
-    result = label_grasp(object_name, pose, action, video=video)
+    result = label_grasp(object_name, pose, action, video=video, config=config)
     reader = imageio.get_reader(video)
     fps = reader.get_meta_data()["fps"]
     frames = [frame for frame in reader]
@@ -88,8 +93,10 @@ def main() -> None:
                   "bowl_salad (714 g), pinched at its rim")  # fmt: skip
     rollout_strip(DOCS / "pour_valid.png", "coke_can", side, "pour",
                   "coke_can held around its body")  # fmt: skip
+    # At reference fidelity: the fast one decides a blocked pour without simulating it.
     rollout_strip(DOCS / "pour_invalid.png", "coke_can", top, "pour",
-                  "coke_can held from the top, fingers across the lid")  # fmt: skip
+                  "coke_can held from the top, fingers across the lid (reference fidelity)",
+                  config=dataclasses.replace(DEFAULT, fidelity="reference"))  # fmt: skip
     rise = np.radians(25)  # pan_small's handle: fingers above and below it, pads along it
     handle = frame_from_axes(np.array([-np.sin(rise), 0, np.cos(rise)]),
                              -np.array([np.cos(rise), 0, np.sin(rise)]))  # fmt: skip
