@@ -305,6 +305,53 @@ def target_lines(runs: dict, verified: dict | None) -> list[str]:
     return lines
 
 
+def why_lines(runs: dict, generated: dict | None) -> list[str]:
+    """Why the targets are missed, from the runs' own figures."""
+    lines = []
+    result = runs.get(("geometric", "random"), {}).get("result")
+    if result:
+        per = result["vote"]["per_action"]
+        order = sorted(per, key=lambda a: per[a]["balanced_accuracy"])
+        lines.append(
+            "- **The random split.** Physics labels are exact but not smooth in the pose: a lift "
+            "is `slipped` at 1.0 cm and `ok` just under it, a pour `ok` with a quarter of its "
+            "particles in the glass and `missed_target` with one fewer, and such grasps lie side "
+            "by side; a small change of the simulation itself flips 1.6 % of the labels (fast "
+            "against reference fidelity, docs/benchmarks.md). The vote is weakest on "
+            + ", ".join(f"`{a}` ({pct(per[a]['balanced_accuracy'])})" for a in order[:2])
+            + ". The paper's 400 hand labels were of grasps a person could judge at a glance."
+        )
+    if generated:
+        before = runs.get(("geometric", "object"), {}).get("result")
+        after = generated["runs"].get(("geometric", "object"), {}).get("result")
+        if before and after:
+            lines.append(
+                "- **The object split.** An unseen object's grasps are judged from the geometry "
+                "of a handful of training objects. More objects, not more grasps, is what it "
+                "needs: with the generated instances the geometric vote rose from "
+                f"{pct(before['vote']['balanced_accuracy'])} to "
+                f"{pct(after['vote']['balanced_accuracy'])} with the same test objects."
+            )
+    gaps = []
+    for run in runs.values():
+        if "result" not in run:
+            continue
+        models, vote = run["result"]["models"], run["result"]["vote"]["balanced_accuracy"]
+        best = max(run["result"]["selected"], key=lambda n: models[n]["balanced_accuracy"])
+        gaps.append((models[best]["balanced_accuracy"] - vote, best))
+    if gaps and max(g for g, _ in gaps) > 0:
+        from graspsim.learn.evaluate import SHORT
+
+        names = sorted({SHORT[b] for g, b in gaps if g > 0})
+        lines.append(
+            f"- **The vote against the best of its three** ({', '.join(names)}): the three err "
+            "on many of the same rows (trees on the same features), so a majority adds no "
+            "independent evidence, and where the best is a forest its two partners outvote it on "
+            f"the rows it alone gets right; the largest gap is {100 * max(gaps)[0]:.1f} points."
+        )
+    return lines
+
+
 def verify_lines(verified: dict, actions: list[str]) -> list[str]:
     lines = ["| held-out object | " + " | ".join(actions) + " |", "|---|" + "---:|" * len(actions)]
     for name in verified["objects"]:
@@ -475,6 +522,9 @@ def write_document(context: dict, path: Path) -> None:
                 cells = [pct(r["vote"]["balanced_accuracy"]) if r else "–" for r in (a, b)]
                 lines.append(f"| {split} | {features} | {cells[0]} | {cells[1]} |")
         lines.append("")
+    why = why_lines(runs, context.get("generated"))
+    if why:
+        lines += ["## Why the targets are missed", "", *why, ""]
     lines += ["## Run time", "", "| stage | seconds |", "|---|---:|"]
     lines += [f"| {stage} | {seconds:.0f} |" for stage, seconds in context["times"].items()]
     lines += [f"| **total** | **{context['total_s']:.0f}** |", ""]
