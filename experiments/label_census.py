@@ -139,10 +139,15 @@ def render(rows: list[dict], args: argparse.Namespace, wall_s: float) -> str:
             "Every expectation holds: each family has valid grasps for clean, push and pull; "
             "every cup, mug, glass, jug, bottle and can has valid pour grasps; no plate pours."
         )
+    # One line per family and explanation: a plate misses three actions for one reason.
+    grouped: dict[tuple[str, bool, str], list[str]] = defaultdict(list)
     for family, action, expected in misses:
         why = EXPLAINED.get((family, action), "not yet explained: watch a video of it")
+        grouped[(family, expected, why)].append(f"`{action}`")
+    for (family, expected, why), actions in grouped.items():
         state = "has no valid" if expected else "has valid"
-        lines.append(f"- **{family}** {state} `{action}` grasps: {why}")
+        listed = actions[0] if len(actions) == 1 else ", ".join(actions[:-1]) + " or " + actions[-1]
+        lines.append(f"- **{family}** {state} {listed} grasps: {why}")
     return "\n".join(lines) + "\n"
 
 
