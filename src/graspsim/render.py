@@ -67,13 +67,29 @@ def preview_model(record: ObjectRecord, config: Config = DEFAULT) -> mujoco.MjMo
     return compile_model(root)
 
 
-def object_preview(record: ObjectRecord, out_path: str | Path, config: Config = DEFAULT) -> Path:
-    """Save a PNG of the object's visual mesh beside its CoACD hulls (one colour per hull)."""
+def pyplot():
+    """matplotlib's pyplot on the headless Agg backend (imported late: plots are optional)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def save_figure(figure, path: str | Path) -> Path:
+    """Lay out ``figure``, write it to ``path`` (creating the folder) and close it."""
+    figure.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path)
+    pyplot().close(figure)
+    return path
+
+
+def object_preview(record: ObjectRecord, out_path: str | Path, config: Config = DEFAULT) -> Path:
+    """Save a PNG of the object's visual mesh beside its CoACD hulls (one colour per hull)."""
+    plt = pyplot()
     model = preview_model(record, config)
     rng = np.random.default_rng(0)
     for geom in range(model.ngeom):
@@ -101,12 +117,7 @@ def object_preview(record: ObjectRecord, out_path: str | Path, config: Config = 
         f"{1000 * record.mass_kg:.0f} g",
         fontsize=11,
     )
-    figure.tight_layout()
-    out_path = Path(out_path)
-    out_path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(out_path)
-    plt.close(figure)
-    return out_path
+    return save_figure(figure, out_path)
 
 
 class VideoRecorder:

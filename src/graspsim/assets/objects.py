@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import difflib
 import json
-import os
 import re
 import shutil
 import tempfile
@@ -192,25 +191,13 @@ def _write_entry(
         "opening": None if opening is None else opening.to_dict(),
         "provenance": provenance,
     }
-    final.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".tmp-{name}-", dir=final.parent))
-    try:
+    with paths.staged_folder(final) as staging:
         mesh.export(staging / "mesh.stl")
         decomposition.save_hulls(staging / "hulls.npz", hulls)
         (staging / "hulls.key").write_text(key + "\n")
         (staging / "object.json").write_text(json.dumps(record, indent=2) + "\n")
-        if final.exists():
-            if not overwrite:
-                raise InputError(f"object {name!r} exists (use --overwrite to replace it)")
-            retired = final.with_name(f".old-{name}-{os.getpid()}")
-            os.replace(final, retired)
-            os.replace(staging, final)
-            shutil.rmtree(retired)
-        else:
-            os.replace(staging, final)
-    finally:
-        if staging.exists():
-            shutil.rmtree(staging)
+        if final.exists() and not overwrite:
+            raise InputError(f"object {name!r} exists (use --overwrite to replace it)")
     return final
 
 

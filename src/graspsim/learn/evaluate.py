@@ -25,6 +25,8 @@ from sklearn.metrics import (
     recall_score,
 )
 
+from graspsim.render import pyplot, save_figure
+
 METRICS = ("accuracy", "balanced_accuracy", "precision", "recall", "f1")
 
 
@@ -66,15 +68,6 @@ def report(y_true: np.ndarray, y_pred: np.ndarray, actions: np.ndarray) -> dict:
 # --------------------------------------------------------------------------- figures
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 SHORT = {
     "GradientBoostingClassifier": "GBC",
     "GaussianNB": "GNC",
@@ -92,7 +85,7 @@ SHORT = {
 
 def plot_accuracy(result: Mapping, path: Path, title: str) -> Path:
     """Bars of accuracy and balanced accuracy: the nine (the three chosen darker), the votes."""
-    plt = _pyplot()
+    plt = pyplot()
     names = [*result["models"], "vote", "soft_vote"]
     figures = [*result["models"].values(), result["vote"], result["soft_vote"]]
     chosen = set(result["selected"]) | {"vote", "soft_vote"}
@@ -114,19 +107,14 @@ def plot_accuracy(result: Mapping, path: Path, title: str) -> Path:
     ax.set_title(title, fontsize=10)
     ax.legend(loc="upper center", ncol=2, fontsize=8, frameon=False)
     ax.grid(axis="y", alpha=0.3)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_confusions(result: Mapping, path: Path, title: str) -> Path:
     """Confusion matrices of the three chosen classifiers and the hard vote (the paper's Fig. 6)."""
     from sklearn.metrics import ConfusionMatrixDisplay
 
-    plt = _pyplot()
+    plt = pyplot()
     panels = [(name, result["models"][name]) for name in result["selected"]]
     panels.append(("vote", result["vote"]))
     fig, axes = plt.subplots(1, len(panels), figsize=(3.0 * len(panels), 3.2), dpi=110)
@@ -137,9 +125,4 @@ def plot_confusions(result: Mapping, path: Path, title: str) -> Path:
         display.plot(ax=ax, colorbar=False, cmap="Blues", values_format="d")
         ax.set_title(f"{SHORT.get(name, name)}: acc {100 * figures['accuracy']:.1f}%", fontsize=9)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

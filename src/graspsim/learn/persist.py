@@ -16,10 +16,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import platform
-import shutil
-import tempfile
 import zipfile
 from datetime import UTC, datetime
 from importlib import metadata
@@ -32,6 +29,7 @@ from graspsim.learn.features import SCHEMAS, FeatureSchema
 from graspsim.learn.models import MODEL_NAMES
 from graspsim.learn.train import TrainedModel
 from graspsim.learn.vote import MajorityVote
+from graspsim.paths import staged_folder
 
 MODEL_FILE = "model.skops"
 CARD_FILE = "card.json"
@@ -79,9 +77,7 @@ def save_model(model: TrainedModel, out_dir: Path, *, overwrite: bool = False) -
     if out_dir.exists() and not (out_dir / CARD_FILE).is_file() and any(out_dir.iterdir()):
         # --overwrite replaces a model, never a folder of something else.
         raise InputError(f"{out_dir} exists and is not a model directory: refusing to replace it")
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".tmp-{out_dir.name}-", dir=out_dir.parent))
-    try:
+    with staged_folder(out_dir) as staging:
         bundle = {"models": model.models, "vote": model.vote, "soft_vote": model.soft_vote}
         sio.dump(bundle, staging / MODEL_FILE, compression=zipfile.ZIP_DEFLATED)
         card = {
@@ -94,16 +90,6 @@ def save_model(model: TrainedModel, out_dir: Path, *, overwrite: bool = False) -
             "versions": package_versions(),
         }
         (staging / CARD_FILE).write_text(json.dumps(card, indent=2) + "\n")
-        if out_dir.exists():
-            retired = out_dir.with_name(f".old-{out_dir.name}-{os.getpid()}")
-            os.replace(out_dir, retired)
-            os.replace(staging, out_dir)
-            shutil.rmtree(retired)
-        else:
-            os.replace(staging, out_dir)
-    finally:
-        if staging.exists():
-            shutil.rmtree(staging)
     model.card = card
     return out_dir
 
