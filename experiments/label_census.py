@@ -111,7 +111,7 @@ def render(rows: list[dict], args: argparse.Namespace, wall_s: float) -> str:
             counts = row["reasons"].get(action, {})
             valid = counts.get("ok", 0)
             by_family[row["family"]][action] += valid
-            cells.append(f"{valid / max(row['grasps'], 1):.2f}")
+            cells.append(f"{valid / row['grasps']:.2f}" if row["grasps"] else "–")
         lines.append(f"| {row['name']} | {row['family']} | {row['grasps']} | " + " | ".join(cells))
     lines += ["", "Why the others are invalid (reason: count):", ""]
     for row in rows:
@@ -123,7 +123,11 @@ def render(rows: list[dict], args: argparse.Namespace, wall_s: float) -> str:
                     f"{r} {n}" for r, n in sorted(counts.items(), key=lambda x: -x[1])
                 )
                 parts.append(f"{action}: {shown}")
-        lines.append(f"- **{row['name']}**: " + ("; ".join(parts) or "all valid"))
+        if not row["grasps"]:
+            summary = "no grasp sampled (below)"
+        else:
+            summary = "; ".join(parts) or "all valid"
+        lines.append(f"- **{row['name']}**: {summary}")
     lines += ["", "Read as a person:", ""]
     families = sorted(by_family)
     for family in families:
