@@ -4,6 +4,7 @@ against the floating gripper's.
     python experiments/arm_scenarios.py                  # all three parts, ~20 minutes
     python experiments/arm_scenarios.py --seeds 3 --agreement 12 --no-video   # a quick look
     python experiments/arm_scenarios.py --doc-only      # docs/arm.md from out/arm/results.json
+    python experiments/arm_scenarios.py --agreement-only   # part 3 again, the rest from there
 
 1. **Scenarios**: each of ``graspsim.plan.scenarios.SCENARIOS`` is run by ``execute`` (no
    model: sampled grasps, physics-verified) for seeds ``0 .. n-1``: success rate, attempts,
@@ -46,12 +47,15 @@ DOC = ROOT / "docs" / "arm.md"
 STILLS = ROOT / "docs" / "arm"
 VIDEOS = ROOT / "out" / "arm"
 RESULTS = VIDEOS / "results.json"
+# (object, action, yaw in degrees): a pour needs the can's mouth turned towards the glass, as in
+# the pour scenario (docs/arm.md says why); its grasps come from a larger pool, being rarer.
 AGREEMENT_PAIRS = (
-    ("coke_can", "clean"), ("coke_can", "serve"), ("coke_can", "push"), ("coke_can", "pour"),
-    ("mug_classic", "serve"), ("mug_classic", "pull"), ("mug_classic", "pour"),
-    ("glass_tumbler", "clean"), ("glass_tumbler", "push"), ("pan_frying", "pull"),
-    ("bowl_salad", "serve"),
+    ("coke_can", "clean", 0.0), ("coke_can", "serve", 0.0), ("coke_can", "push", 0.0),
+    ("coke_can", "pour", 90.0), ("mug_classic", "serve", 0.0), ("mug_classic", "pull", 0.0),
+    ("mug_classic", "pour", 90.0), ("glass_tumbler", "clean", 0.0),
+    ("glass_tumbler", "push", 0.0), ("pan_frying", "pull", 0.0), ("bowl_salad", "serve", 0.0),
 )  # fmt: skip
+POOL = {"pour": 192}  # sampled grasps per pair, where not 64
 
 
 def run_scenarios(seeds: int) -> dict[str, dict]:
@@ -107,13 +111,14 @@ def film(name: str) -> Path | None:
 def agreement(per_pair: int, seed: int = 0) -> list[dict]:
     """Grasps the arm can carry out, executed by the arm and labelled by the floating gripper."""
     cases = []
-    for object_name, action in AGREEMENT_PAIRS:
+    for object_name, action, yaw_deg in AGREEMENT_PAIRS:
         record = get_object(object_name)
-        world = ArmWorld.build(record)
+        world = ArmWorld.build(record, object_yaw_rad=float(np.radians(yaw_deg)))
         labels = FloatingLabels(record)
         planner = ArmPlanner(world, rng_for(seed, record.name, 9))
         pool = reach_order(
-            sampled_candidates(labels, 64, seed), world.start_object_pose_world(),
+            sampled_candidates(labels, POOL.get(action, 64), seed),
+            world.start_object_pose_world(),
             BASE_POSITION[:2],
         )  # fmt: skip
         found = 0
@@ -129,7 +134,7 @@ def agreement(per_pair: int, seed: int = 0) -> list[dict]:
             floating = labels.label(candidate.pose, action)
             metrics = (arm.action or {}).get("metrics", {})
             cases.append({
-                "object": object_name, "action": action,
+                "object": object_name, "action": action, "yaw_deg": yaw_deg,
                 "grasp": [round(float(v), 4) for v in candidate.pose],
                 "arm_valid": arm.success, "arm_reason": arm.reason,
                 "floating_valid": bool(floating["valid"]), "floating_reason": floating["reason"],
@@ -222,16 +227,16 @@ def write_doc(scenarios: dict, videos: dict, cases: list[dict], bench: dict) -> 
         lines += [
             f"**{len(agree)} of {len(cases)} grasps agree "
             f"({100 * len(agree) / len(cases):.0f} %).**",
-            "", "| object | action | grasps | agree | arm valid | floating valid |",
-            "|---|---|---|---|---|---|",
+            "", "| object | action | turned | grasps | agree | arm valid | floating valid |",
+            "|---|---|---|---|---|---|---|",
         ]  # fmt: skip
-        for object_name, action in AGREEMENT_PAIRS:
+        for object_name, action, yaw_deg in AGREEMENT_PAIRS:
             group = [c for c in cases if (c["object"], c["action"]) == (object_name, action)]
             if not group:
-                lines.append(f"| {object_name} | {action} | 0 | - | - | - |")
+                lines.append(f"| {object_name} | {action} | {yaw_deg:g} deg | 0 | - | - | - |")
                 continue
             lines.append(
-                f"| {object_name} | {action} | {len(group)} | "
+                f"| {object_name} | {action} | {yaw_deg:g} deg | {len(group)} | "
                 f"{sum(c['arm_valid'] == c['floating_valid'] for c in group)} | "
                 f"{sum(c['arm_valid'] for c in group)} | "
                 f"{sum(c['floating_valid'] for c in group)} |"
@@ -352,10 +357,12 @@ robot), the wrist would be 0.97 m from the shoulder.
 
 AGREEMENT_INTRO = """## Agreement with the floating gripper (item 9)
 
-For each (object, action) pair, antipodal grasps (seed 0) are taken in reach order; the first
-ones the arm planner passes are executed by the arm, and the same grasp is labelled by the
-floating gripper (`label_in_world`), neither verified by the other. A grasp agrees when both
-call it valid or both invalid."""
+For each (object, action) pair, antipodal grasps (seed 0; 64 of them, 192 for a pour) are taken
+in reach order; the first ones the arm planner passes are executed by the arm, and the same
+grasp is labelled by the floating gripper (`label_in_world`), neither verified by the other. A
+grasp agrees when both call it valid or both invalid. For a pour the object stands turned 90
+degrees, its mouth towards the glass, as in the pour scenario; the floating gripper labels
+the grasp as a dataset does, the object unturned (its pour turns the tilt axis itself)."""
 
 DISAGREEMENT_NOTES = """Why they can differ, by construction: the arm carries the object through the
 action at its own pace (slowed 2x or 3x where its joint velocities would not keep up: a slower
@@ -373,9 +380,16 @@ def main() -> None:
     parser.add_argument("--agreement", type=int, default=40, help="grasps in all, roughly")
     parser.add_argument("--no-video", action="store_true")
     parser.add_argument("--doc-only", action="store_true", help=f"rewrite the doc from {RESULTS}")
+    parser.add_argument(
+        "--agreement-only", action="store_true",
+        help=f"measure the agreement again; the scenarios and videos from {RESULTS}",
+    )  # fmt: skip
     args = parser.parse_args()
-    if args.doc_only:
+    if args.doc_only or args.agreement_only:
         saved = json.loads(RESULTS.read_text())
+        if args.agreement_only:
+            saved["cases"] = agreement(max(1, round(args.agreement / len(AGREEMENT_PAIRS))))
+            RESULTS.write_text(json.dumps(saved, default=str))
         write_doc(saved["scenarios"], saved["videos"], saved["cases"], saved["bench"])
         return
     scenarios = run_scenarios(args.seeds)
