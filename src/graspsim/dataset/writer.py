@@ -123,15 +123,8 @@ class UnitResult:
         )
 
 
-def _fsync_dir(folder: Path) -> None:
-    fd = os.open(folder, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def _fsync_file(path: Path) -> None:
+def _fsync(path: Path) -> None:
+    """Flush a file's data, or a folder's entries (a rename in it), to disk."""
     fd = os.open(path, os.O_RDONLY)
     try:
         os.fsync(fd)
@@ -160,9 +153,9 @@ class ShardStore:
         try:
             (staging / self.MANIFEST).write_text(json.dumps(manifest, indent=1, sort_keys=True))
             (staging / self.LOCK).touch()
-            _fsync_file(staging / self.MANIFEST)
+            _fsync(staging / self.MANIFEST)
             os.replace(staging, self.dir)
-            _fsync_dir(self.dir.parent)
+            _fsync(self.dir.parent)
         finally:
             if staging.exists():
                 shutil.rmtree(staging, ignore_errors=True)
@@ -212,7 +205,7 @@ class ShardStore:
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, final)
-        _fsync_dir(self.dir)
+        _fsync(self.dir)
         return final
 
     def remove(self) -> None:
@@ -361,9 +354,9 @@ def write_dataset(
                         )
                 block.add(rows, n)
             block.flush()
-        _fsync_file(tmp)
+        _fsync(tmp)
         os.replace(tmp, out)
-        _fsync_dir(out.parent)
+        _fsync(out.parent)
     finally:
         tmp.unlink(missing_ok=True)
     return total

@@ -36,10 +36,8 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from graspsim.assets.gripper import OPEN_CTRL
-from graspsim.frames import invert_transform
 from graspsim.plan.arm import ArmGroup
 from graspsim.plan.ik import ArmIK
 from graspsim.plan.planner import GraspPlan
@@ -47,8 +45,7 @@ from graspsim.plan.track import track_schedule
 from graspsim.scene.arm_world import ArmWorld
 from graspsim.sim.actions import ACTIONS
 from graspsim.sim.actions.base import ActionResult, Trace
-from graspsim.sim.judge import HELD_REASONS, judge_lift
-from graspsim.sim.trial import LiftResult
+from graspsim.sim.trial import LiftResult, judged_lift, object_in_grasp_frame, pose_change
 
 TickCallback = Callable[[ArmWorld], None]
 SETTLE_S = 0.3  # holding the pre-grasp after the transit, so the servos catch up
@@ -122,20 +119,9 @@ class _Stepper:
                 self.hand_contacts.add(pair)
 
 
-def _relative(world: ArmWorld) -> np.ndarray:
-    return invert_transform(world.grasp_pose_world()) @ world.object_pose_world()
-
-
-def _shift(before: np.ndarray, after: np.ndarray) -> tuple[float, float]:
-    delta = invert_transform(before) @ after
-    turn = float(np.degrees(Rotation.from_matrix(delta[:3, :3]).magnitude()))
-    return float(np.linalg.norm(after[:3, 3] - before[:3, 3])), turn
-
-
 def _lift(world: ArmWorld, plan: GraspPlan, stepper: _Stepper) -> LiftResult:
     """Approach, close, lift and hold in physics; the lift trial's metrics and verdict."""
     schedule, joints = plan.lift_schedule, plan.lift_joints
-    criteria = world.config.lift
     close_tick, lift_tick = schedule.phases["close"], schedule.phases["lift"]
     object_start = world.object_pose_world()
     metrics: dict[str, Any] = {"collision": False}
@@ -143,18 +129,18 @@ def _lift(world: ArmWorld, plan: GraspPlan, stepper: _Stepper) -> LiftResult:
     table_contacts, penetration = 0, 0.0
     for tick in range(len(schedule)):
         if tick == close_tick:
-            shift_m, shift_deg = _shift(object_start, world.object_pose_world())
+            shift_m, shift_deg = pose_change(object_start, world.object_pose_world())
             metrics["approach_shift_m"] = round(shift_m, 6)
             metrics["approach_rotation_deg"] = round(shift_deg, 3)
         if tick == lift_tick:
             metrics["closed_width_m"] = round(world.pad_gap(), 6)
-            reference = _relative(world)
+            reference = object_in_grasp_frame(world)
         stepper.tick(joints.joints[tick], joints.fingers[tick])
         table, depth = world.gripper_contact_extremes()
         table_contacts, penetration = max(table_contacts, table), max(penetration, depth)
     contacts = world.contact_summary()
     assert reference is not None
-    slip, turn = _shift(reference, _relative(world))
+    slip, turn = pose_change(reference, object_in_grasp_frame(world))
     metrics.update(
         slip_m=round(slip, 6),
         rotation_deg=round(turn, 3),
@@ -165,17 +151,7 @@ def _lift(world: ArmWorld, plan: GraspPlan, stepper: _Stepper) -> LiftResult:
         max_penetration_m=round(penetration, 6),
         final_width_m=round(world.pad_gap(), 6),
     )
-    verdict = judge_lift(metrics, criteria)
-    held = verdict.reason in HELD_REASONS
-    return LiftResult(
-        verdict,
-        metrics,
-        held=held,
-        lifted_state=world.get_state() if held else None,
-        lifted_mount_target=np.asarray(schedule.mount[-1]).copy(),
-        lifted_time_s=float(world.data.time),
-        grasp_world=plan.grasp_world,
-    )
+    return judged_lift(world, metrics, schedule.mount[-1], plan.grasp_world)
 
 
 def _action(

@@ -19,6 +19,7 @@ from scipy.spatial.transform import Rotation
 from graspsim.assets.gripper import OPEN_CTRL
 from graspsim.frames import invert_transform, normalize_pose7
 from graspsim.scene.hand_world import TrialWorld, object_to_world
+from graspsim.scene.world import ObjectWorld
 from graspsim.sim.judge import HELD_REASONS, Verdict, judge_lift
 from graspsim.sim.schedule import Schedule, lift_schedule
 
@@ -42,7 +43,7 @@ class LiftResult:
         return {**self.verdict.to_dict(), "metrics": self.metrics}
 
 
-def _relative(world: TrialWorld) -> np.ndarray:
+def object_in_grasp_frame(world: ObjectWorld) -> np.ndarray:
     """``T_grasp_object``: the object in the gripper's grasp frame, now."""
     return invert_transform(world.grasp_pose_world()) @ world.object_pose_world()
 
@@ -51,7 +52,7 @@ def _angle_deg(rotation: np.ndarray) -> float:
     return float(np.degrees(Rotation.from_matrix(rotation).magnitude()))
 
 
-def _shift(before: np.ndarray, after: np.ndarray) -> tuple[float, float]:
+def pose_change(before: np.ndarray, after: np.ndarray) -> tuple[float, float]:
     """Translation (m) and rotation (deg) between two 4x4 poses."""
     delta = invert_transform(before) @ after
     return float(np.linalg.norm(after[:3, 3] - before[:3, 3])), _angle_deg(delta[:3, :3])
@@ -113,7 +114,7 @@ def run_lift(
     stopped = False
     for tick in range(len(schedule)):
         if tick == close_tick:
-            shift_m, shift_deg = _shift(object_start, world.object_pose_world())
+            shift_m, shift_deg = pose_change(object_start, world.object_pose_world())
             metrics["approach_shift_m"] = _round(shift_m)
             metrics["approach_rotation_deg"] = _round(shift_deg, 3)
             if (
@@ -127,7 +128,7 @@ def run_lift(
             if metrics["closed_width_m"] < criteria.min_width_m:
                 stopped = True
                 break
-            held_reference = _relative(world)
+            held_reference = object_in_grasp_frame(world)
             held_distance = float(
                 np.linalg.norm(d.xpos[world.object_body] - d.site_xpos[world.grasp_site])
             )
@@ -156,19 +157,31 @@ def run_lift(
     metrics["simulated_steps"] = ticks_run * tick_steps
     metrics["object_in_gripper"] = bool(contacts["left"] > 0 and contacts["right"] > 0)
     if held_reference is not None:
-        slip, turn = _shift(held_reference, _relative(world))
+        slip, turn = pose_change(held_reference, object_in_grasp_frame(world))
         metrics["slip_m"] = _round(slip)
         metrics["rotation_deg"] = _round(turn, 3)
     metrics["stopped_early"] = stopped
-    verdict = judge_lift(metrics, criteria)
+    return judged_lift(world, metrics, mount_targets[-1], grasp_world, schedule)
+
+
+def judged_lift(
+    world: ObjectWorld,
+    metrics: dict[str, Any],
+    mount_target: np.ndarray,
+    grasp_world: np.ndarray,
+    schedule: Schedule | None = None,
+) -> LiftResult:
+    """Judge a finished lift by its ``metrics``; if the object is held, keep the lifted snapshot
+    (state, last mount target, time) that the actions start from."""
+    verdict = judge_lift(metrics, world.config.lift)
     held = verdict.reason in HELD_REASONS
     return LiftResult(
         verdict,
         metrics,
         held=held,
         lifted_state=world.get_state() if held else None,
-        lifted_mount_target=mount_targets[-1].copy() if held else None,
-        lifted_time_s=float(d.time),
+        lifted_mount_target=np.asarray(mount_target, dtype=float).copy() if held else None,
+        lifted_time_s=float(world.data.time),
         grasp_world=grasp_world,
         schedule=schedule,
     )
