@@ -21,11 +21,12 @@ from graspsim.config import DEFAULT
 from graspsim.errors import InputError
 from graspsim.sampling import sample_grasps
 from graspsim.sampling.antipodal import frame_from_axes
+from graspsim.scene.contents import place_contents, rigid_load
 from graspsim.scene.hand_world import TrialWorld
 from graspsim.sim.actions import ACTIONS as ROLLOUTS
+from graspsim.sim.actions import LABELS
 from graspsim.sim.actions.base import restore_lifted, roll_out
-from graspsim.sim.contents import place_contents, rigid_load
-from graspsim.sim.label import ACTIONS, label_in_world
+from graspsim.sim.label import label_in_world
 from graspsim.sim.trial import run_lift
 
 FIXTURE = Path(__file__).parent / "data" / "fidelity_grasps.json"
@@ -44,7 +45,7 @@ def test_the_fixture_covers_six_families_both_samplers_and_500_labels():
     families = {get_object(name).family for name in grasps}
     assert {"can", "mug", "glass", "bowl", "pan", "jug"} <= families
     n_grasps = sum(len(poses) for by in grasps.values() for poses in by.values())
-    assert n_grasps * len(ACTIONS) >= 500
+    assert n_grasps * len(LABELS) >= 500
     assert all(set(by) == {"antipodal", "uniform"} for by in grasps.values())
 
 
@@ -120,9 +121,10 @@ def test_fast_rollouts_end_once_decided():
         assert lift.held
         restore_lifted(world, lift)
         plan = pour.plan_pour(world, lift)
-        result = pour.judge_pour(roll_out(world, plan), plan, world)
+        trace = roll_out(world, plan)
+        result = pour.judge_pour(trace, plan, world)
         assert result.verdict.reason == "dropped"
-        steps[config.fidelity] = world.rollout_steps
+        steps[config.fidelity] = trace.steps
     assert steps["fast"] < steps["reference"]
 
 
@@ -135,12 +137,11 @@ def test_fast_agrees_with_reference_on_a_slice_of_the_fixture():
         record = get_object(name)
         pose = np.asarray(by_sampler["antipodal"][0])
         labels = [
-            label_in_world(TrialWorld.build(record, config), pose, ACTIONS)
+            label_in_world(TrialWorld.build(record, config), pose, LABELS)
             for config in (DEFAULT, REFERENCE)
         ]
-        for action in ACTIONS:
-            fast, ref = (labels[0][action], labels[1][action])
-            agree += (fast["valid"], fast["reason"]) == (ref["valid"], ref["reason"])
+        for action in LABELS:
+            agree += labels[0].verdict(action) == labels[1].verdict(action)
             total += 1
     assert agree >= total - 1, f"{agree} of {total}"
 
@@ -154,10 +155,10 @@ def test_a_label_does_not_depend_on_the_grasps_simulated_before(fidelity):
     record = get_object("mug_classic")
     world = TrialWorld.build(record, config)
     poses = sample_grasps(record, 3, seed=1, world=world).poses
-    first = label_in_world(world, poses[0], ACTIONS)
+    first = label_in_world(world, poses[0], LABELS)
     for pose, actions in zip(poses[1:], (["pour"], ["serve"]), strict=True):
         label_in_world(world, pose, actions)  # a rollout with contents last
-    again = label_in_world(world, poses[0], ACTIONS)
-    fresh = label_in_world(TrialWorld.build(record, config), poses[0], ACTIONS)
-    as_text = [json.dumps(r, sort_keys=True) for r in (first, again, fresh)]
+    again = label_in_world(world, poses[0], LABELS)
+    fresh = label_in_world(TrialWorld.build(record, config), poses[0], LABELS)
+    as_text = [json.dumps(r.to_dict(), sort_keys=True) for r in (first, again, fresh)]
     assert as_text[0] == as_text[1] == as_text[2]

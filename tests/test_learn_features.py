@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from graspsim.assets.grippers import TIAGO
 from graspsim.assets.objects import get_object
 from graspsim.learn.features import (
     GEOMETRIC_COLUMNS,
@@ -97,9 +98,10 @@ def test_closing_widths_match_the_samplers_definition():
     poses = np.column_stack(
         [rng.uniform(low, high, (40, 3)), Rotation.random(40, random_state=4).as_quat()]
     )
-    expected = [closing_width(record.mesh, pose, 0.09)[0] for pose in poses]
+    opening = TIAGO.max_opening_m
+    expected = [closing_width(record.mesh, pose, opening)[0] for pose in poses]
     # Two inside tests (winding number, ray parity) may differ on a point on the surface.
-    difference = np.abs(closing_widths(record.mesh, poses) - expected)
+    difference = np.abs(closing_widths(record.mesh, poses, opening) - expected)
     assert difference.max() <= 5e-4 + 1e-9 and np.mean(difference < 1e-9) >= 0.9
     assert np.count_nonzero(expected) > 10
 

@@ -8,9 +8,9 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from graspsim.assets import robot
-from graspsim.assets.gripper import compile_mjcf
+from graspsim.assets.mjcf_compile import compile_mjcf
 
-# From facts/TIAGO.md: joint -> (range, force limit, damping).
+# PAL Robotics' published figures (the MJCF's source): joint -> (range, force limit, damping).
 TABLE = {
     "torso_lift_joint": ((0.0, 0.35), 500.0, 2000.0),
     "arm_1_joint": ((0.0, 2.74889), 43.0, 10.0),

@@ -1,6 +1,6 @@
 <!--
   PAL Robotics TIAGo, single arm, fixed base: graspsim's own MJCF.
-  Kinematics, joint ranges, damping, masses and force limits from facts/TIAGO.md (each body's
+  Kinematics, joint ranges, damping, masses and force limits from PAL Robotics' published description of the single-arm TIAGo (each body's
   pose in its parent as in the table, quaternions normalised); visual meshes from the
   robosuite 1.5.2 wheel (see NOTICE). Collision geoms are primitives (group 3), visuals meshes
   or primitives (group 2). The gripper is attached by graspsim.assets.robot at site

@@ -1,5 +1,5 @@
 <!--
-  PAL Robotics TIAGo parallel gripper, graspsim's own MJCF (figures from facts/TIAGO.md,
+  PAL Robotics TIAGo parallel gripper, graspsim's own MJCF (figures from PAL Robotics' gripper description,
   visual meshes from the robosuite 1.5.2 wheel, see NOTICE).
 
   Frames (all in gripper_link, the flange frame; site "mount" marks it):

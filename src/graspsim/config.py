@@ -14,7 +14,9 @@ from graspsim.errors import InputError
 
 @dataclass(frozen=True)
 class PhysicsConfig:
-    """MuJoCo options and contact parameters that held grasps on these machines (facts/STACK.md)."""
+    """MuJoCo options and contact parameters that held grasps: with them a 0.2 kg cylinder slipped
+    0.6 mm over a 10 cm lift and friction behaved as Coulomb predicts; MuJoCo's defaults (Euler,
+    pyramidal cone, solref 0.02) dropped a 2 cm off-centre grasp that these held."""
 
     timestep: float = 0.002
     integrator: str = "implicitfast"
@@ -70,7 +72,7 @@ class SamplerConfig:
 
 @dataclass(frozen=True)
 class ContentsConfig:
-    """Particles that fill containers (see :mod:`graspsim.sim.contents`)."""
+    """Particles that fill containers (see :mod:`graspsim.scene.contents`)."""
 
     count: int = 32
     radius_fraction: float = 0.3  # of the opening's inner radius
@@ -135,6 +137,7 @@ class ActionConfig:
     max_tilt_deg: float = 15.0
     min_table_contact_fraction: float = 0.9
     table_contact_tolerance_m: float = 0.002  # lowest point this close to the table: touching
+    set_down_speed_m_s: float = 0.2  # lowering a held object onto the table (slides, serve)
     # serve
     serve_offset_m: tuple[float, float] = (0.30, 0.0)
     serve_rise_m: float = 0.10
@@ -143,12 +146,16 @@ class ActionConfig:
     serve_max_target_error_m: float = 0.03
     serve_max_tilt_deg: float = 10.0
     serve_max_drag_m: float = 0.01
+    serve_set_down_gap_m: float = 0.001  # lowered until its lowest point is this far above
+    serve_release_s: float = 0.4  # fingers opening before the hand withdraws
+    serve_withdraw_speed_m_s: float = 0.2  # slower than a carry: the hand leaves a free object
     withdraw_distance_m: float = 0.10
     # clean
     clean_clearance_m: float = 0.05
     release_wait_s: float = 1.0
     # shared
     move_speed_m_s: float = 0.35
+    min_move_s: float = 0.3  # the shortest scripted move, however short the distance
     settle_s: float = 0.3
 
 

@@ -23,3 +23,8 @@ class UnknownObjectError(InputError):
 
 class ModelError(GraspsimError):
     """An MJCF model failed to compile or violates an invariant graspsim relies on."""
+
+
+class SimulationError(GraspsimError):
+    """A rollout was asked of a state that cannot give it (an action from a lift that did not
+    hold the object)."""

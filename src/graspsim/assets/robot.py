@@ -3,11 +3,11 @@
 Frames
 ------
 World = ``base_link``: origin on the floor under the base centre, +x forward, +z up. The body
-poses follow the kinematic table of facts/TIAGO.md (``torso_lift_link`` at
+poses follow PAL Robotics' published kinematic table of the single-arm TIAGo (``torso_lift_link`` at
 ``(-0.062, 0, 0.8885)`` with the torso down; every revolute joint turns about its body's z).
 ``gripper_link`` sits at site ``gripper_mount`` of ``arm_7_link``: 0.076575 m along arm_7's z,
 turned by quat (w x y z) ``(0, -1, 1, 0) / sqrt(2)``, so the fingers point along arm_7's +z.
-The grasp frame is the site ``gripper/grasp`` (see :mod:`graspsim.assets.gripper`).
+The grasp frame is the site ``gripper/grasp`` (see :mod:`graspsim.assets.grippers.tiago`).
 
 Control
 -------
@@ -24,15 +24,17 @@ import mujoco
 from dm_control import mjcf
 
 from graspsim import paths
-from graspsim.assets import gripper as gripper_module
+from graspsim.assets.grippers import PREFIX, TIAGO
+from graspsim.assets.mjcf_compile import apply_contact, apply_physics
 from graspsim.config import PhysicsConfig
 from graspsim.errors import ModelError
 
 TORSO_JOINT = "torso_lift_joint"
 ARM_JOINTS = tuple(f"arm_{i}_joint" for i in range(1, 8))
-GRIPPER_PREFIX = gripper_module.PREFIX
-GRASP_SITE = GRIPPER_PREFIX + gripper_module.GRASP_SITE
-FINGER_JOINTS = tuple(GRIPPER_PREFIX + n for n in gripper_module.FINGER_JOINTS)
+GRIPPER = TIAGO  # the robot's own hand
+GRIPPER_PREFIX = PREFIX
+GRASP_SITE = GRIPPER_PREFIX + GRIPPER.grasp_site
+FINGER_JOINTS = tuple(GRIPPER_PREFIX + n for n in GRIPPER.finger_joints)
 
 # PAL's tucked "home" pose: forearm folded back beside the torso, gripper in front of the base
 # (radians; torso in metres; fingers open).
@@ -45,8 +47,8 @@ HOME_QPOS: dict[str, float] = {
     "arm_5_joint": -1.57,
     "arm_6_joint": 1.37,
     "arm_7_joint": 0.0,
-    FINGER_JOINTS[0]: gripper_module.OPEN_CTRL,
-    FINGER_JOINTS[1]: gripper_module.OPEN_CTRL,
+    FINGER_JOINTS[0]: GRIPPER.open_ctrl,
+    FINGER_JOINTS[1]: GRIPPER.open_ctrl,
 }
 
 
@@ -62,7 +64,7 @@ def arm_joint_names() -> tuple[str, ...]:
 
 def _gripper_for_arm(physics: PhysicsConfig) -> mjcf.RootElement:
     """The gripper with a negligible housing mass: arm_7's table inertia already includes it."""
-    gripper = gripper_module.gripper_mjcf(physics)
+    gripper = GRIPPER.mjcf(physics)
     inertial = gripper.find("body", "gripper_link").inertial
     inertial.mass = 1e-4
     inertial.diaginertia = [1e-8, 1e-8, 1e-8]
@@ -78,8 +80,8 @@ def tiago_mjcf(physics: PhysicsConfig | None = None) -> mjcf.RootElement:
     """
     physics = physics or PhysicsConfig()
     root = mjcf.from_path(tiago_xml_path())
-    gripper_module.apply_physics(root, physics)
-    gripper_module.apply_contact(root, physics)
+    apply_physics(root, physics)
+    apply_contact(root, physics)
     root.find("site", "gripper_mount").attach(_gripper_for_arm(physics))
     return root
 

@@ -14,7 +14,11 @@ weighs on both sides of every ratio alike. Times are process (CPU) times.
 - ``label_agreement``: the fraction of those (grasp, action) labels, (valid, reason), on which
   the two fidelities agree (``labels_compared`` of them);
 - ``workers_2_speedup``: the same fast labelling spread over two worker processes against one
-  (each worker builds its worlds before the clock starts).
+  (each worker builds its worlds before the clock starts; wall time, the only time two
+  processes share).
+
+The full run: 12 lift trials and 4 fully labelled grasps per object (72 labels compared); the
+quick run (``quick=True``): 4 and 2 (36 labels), the same figures measured the same way.
 """
 
 from __future__ import annotations
@@ -28,16 +32,19 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from graspsim.assets.gripper import OPEN_CTRL
 from graspsim.assets.objects import get_object
 from graspsim.config import DEFAULT, Config
 from graspsim.sampling import sample_grasps
 from graspsim.scene.hand_world import TrialWorld
-from graspsim.sim.label import ACTIONS, label_in_world
+from graspsim.sim.actions import LABELS
+from graspsim.sim.label import label_in_world
 from graspsim.sim.trial import run_lift
 
 DEFAULT_OBJECTS = ("coke_can", "mug_classic", "glass_tumbler")
 FIDELITIES = ("fast", "reference")
+# (lift trials, fully labelled grasps) per object: the full run's and the quick run's
+FULL = (12, 4)
+QUICK = (4, 2)
 
 
 def _raw_replay(world: TrialWorld, grasp_world: np.ndarray, schedule, steps: int) -> int:
@@ -48,7 +55,7 @@ def _raw_replay(world: TrialWorld, grasp_world: np.ndarray, schedule, steps: int
     world.set_state(world.start_state)
     world.place_gripper(grasp_world)
     d.qpos[world.mount_qpos] = mount[0]
-    d.qpos[world.finger_qpos] = OPEN_CTRL
+    d.qpos[world.finger_qpos] = world.gripper.open_ctrl
     mujoco.mj_forward(m, d)
     ticks = steps // tick_steps
     for tick in range(ticks):
@@ -78,7 +85,7 @@ def _init_worker(names: tuple[str, ...], config_dict: dict[str, Any]) -> None:
 
 def _label(job: tuple[str, np.ndarray]) -> bool:
     name, pose = job
-    return label_in_world(_WORLDS[name], pose, ACTIONS)["lift"]["valid"]
+    return label_in_world(_WORLDS[name], pose, LABELS).lift.verdict.valid
 
 
 def _pool_seconds(jobs: list, workers: int, names: tuple[str, ...], config: Config) -> float:
@@ -99,14 +106,22 @@ def _pool_seconds(jobs: list, workers: int, names: tuple[str, ...], config: Conf
 def run(
     object_name: str | None = None,
     *,
-    trials: int = 12,
+    trials: int | None = None,
     seed: int = 0,
-    labelled: int = 4,
+    labelled: int | None = None,
+    quick: bool = False,
+    report: Report | None = None,
     config: Config = DEFAULT,
 ) -> dict[str, Any]:
     """The figures (module docstring). ``object_name`` may be a comma list; ``trials`` lift
-    trials and ``min(labelled, trials)`` fully labelled grasps per object."""
+    trials and ``min(labelled, trials)`` fully labelled grasps per object (None: the full or
+    the quick run's, :data:`FULL` / :data:`QUICK`)."""
     names = tuple(object_name.split(",")) if object_name else DEFAULT_OBJECTS
+    default_trials, default_labelled = QUICK if quick else FULL
+    trials = default_trials if trials is None else trials
+    labelled = min(default_labelled if labelled is None else labelled, trials)
+    report = report or (lambda done, total, what: None)
+    steps, done = len(names) * (trials + labelled) + 2, 0
     configs = {f: dataclasses.replace(config, fidelity=f) for f in FIDELITIES}
     lift_time = dict.fromkeys(FIDELITIES, 0.0)
     label_time = dict.fromkeys(FIDELITIES, 0.0)
@@ -114,7 +129,7 @@ def run(
     trial_seconds = raw_seconds = 0.0
     n_lifts = agree = compared = 0
     jobs = []
-    for name in names:
+    for number, name in enumerate(names, start=1):
         record = get_object(name)
         worlds = {f: TrialWorld.build(record, c) for f, c in configs.items()}
         grasps = sample_grasps(record, trials, seed=seed, world=worlds["fast"])
@@ -125,13 +140,15 @@ def run(
                 if fidelity == "fast" and lift.schedule is not None:
                     trial_steps += lift.metrics["simulated_steps"]
                     trial_seconds += seconds
-                    steps, seconds = _clock(
+                    steps_run, seconds = _clock(
                         _raw_replay, world, lift.grasp_world, lift.schedule,
                         lift.metrics["simulated_steps"],
                     )  # fmt: skip
-                    raw_steps += steps
+                    raw_steps += steps_run
                     raw_seconds += seconds
             n_lifts += 1
+            done += 1
+            report(done, steps, f"{name}: lift {index + 1}/{len(grasps)}, both fidelities")
             if index >= labelled:
                 continue
             jobs.append((name, pose))
@@ -143,8 +160,13 @@ def run(
                 ref, fast = labels["reference"][action], labels["fast"][action]
                 agree += (ref["valid"], ref["reason"]) == (fast["valid"], fast["reason"])
                 compared += 1
+            done += 1
+            report(done, steps, f"{name}: labelled grasp {index + 1}/{labelled}, both fidelities")
+        done = number * (trials + labelled)  # a sampler may have found fewer grasps
     one = _pool_seconds(jobs, 1, names, configs["fast"])
+    report(steps - 1, steps, f"{len(jobs)} grasps labelled by 1 worker process")
     two = _pool_seconds(jobs, 2, names, configs["fast"])
+    report(steps, steps, f"{len(jobs)} grasps labelled by 2 worker processes")
     n_labelled = len(jobs)
     trial_rate = trial_steps / trial_seconds if trial_seconds else float("nan")
     raw_rate = raw_steps / raw_seconds if raw_seconds else float("nan")

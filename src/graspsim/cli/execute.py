@@ -12,7 +12,8 @@ SUMMARY_KEYS = ("attempts", "ik_time_s", "planning_time_s", "path_length_rad")
 
 def cmd_execute(args: argparse.Namespace) -> int:
     from graspsim.assets.objects import get_object
-    from graspsim.plan.execute import check_action, execute
+    from graspsim.plan.execute import execute
+    from graspsim.sim.actions import check_action
 
     record = get_object(args.object)
     check_action(args.action)

@@ -97,13 +97,11 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 def cmd_label(args: argparse.Namespace) -> int:
     from graspsim.assets.objects import get_object
-    from graspsim.errors import InputError
     from graspsim.learn.apply import check_applicable, rank_grasps
     from graspsim.learn.persist import load_model
-    from graspsim.sim.label import ACTIONS
+    from graspsim.sim.actions import check_action
 
-    if args.action not in ACTIONS:
-        raise InputError(f"unknown action {args.action!r} (choose from {', '.join(ACTIONS)})")
+    check_action(args.action)
     model = load_model(Path(args.model))
     record = get_object(args.object)
     check_applicable(model, record, args.action)

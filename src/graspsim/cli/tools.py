@@ -4,40 +4,51 @@ from __future__ import annotations
 
 import argparse
 
-from graspsim.cli.common import add_command, positive_int, print_figures, stderr_console
+from graspsim.cli.common import add_command, positive_int, print_figures
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
     from graspsim.bench import run_bench
+    from graspsim.bench.progress import BenchProgress
 
-    with stderr_console().status("benchmarking (every figure measured in this one run)"):
+    label = "bench --quick" if args.quick else "bench"
+    with BenchProgress(label) as progress:
         figures = run_bench(
             args.object, trials=args.trials, seed=args.seed,
-            sections=tuple(args.section) if args.section else None,
+            sections=tuple(args.section) if args.section else None, quick=args.quick,
+            progress=progress,
         )  # fmt: skip
     print_figures(figures, args.json)
     return 0
 
 
 def cmd_gripper(args: argparse.Namespace) -> int:
-    from graspsim.assets.gripper import measure_gripper
+    from graspsim.assets.grippers import DEFAULT_GRIPPER
+    from graspsim.assets.grippers.measure import measure_gripper
 
-    print_figures(measure_gripper(), args.json)
+    print_figures(measure_gripper(DEFAULT_GRIPPER), args.json)
     return 0
 
 
 def register(commands: argparse._SubParsersAction) -> None:
     bench = add_command(
         commands, "bench", "throughput figures, each against a baseline measured in the same run",
-        "graspsim bench --trials 20 --json",
+        "graspsim bench --quick --json   (progress on stderr, figures on stdout)",
     )  # fmt: skip
     bench.add_argument(
         "--object", default=None,
         help="object or comma list (default: coke_can,mug_classic,glass_tumbler)",
     )  # fmt: skip
     bench.add_argument(
-        "--trials", type=positive_int, default=12, help="lift trials per object (default 12)"
-    )
+        "--trials", type=positive_int, default=None,
+        help="lift trials per object (default 12, 4 with --quick); caps the planning section's "
+        "24 grasps",
+    )  # fmt: skip
+    bench.add_argument(
+        "--quick", action="store_true",
+        help="the short run: 4 lift trials and 2 fully labelled grasps per object instead of "
+        "12 and 4; the same figures, marked bench_mode: quick",
+    )  # fmt: skip
     bench.add_argument(
         "--section", action="append", default=None,
         help="only this section (repeatable): labelling, learning, planning",

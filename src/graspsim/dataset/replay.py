@@ -33,7 +33,7 @@ def replay(
     config = dataset.sim_config
     pose = dataset.poses[index]
     world = TrialWorld.build(record, config)
-    results = label_in_world(world, pose, [action], video=video)
+    results = label_in_world(world, pose, [action], video=video).to_dict()
     stored = bool(dataset.labels[action][index])
     replayed = bool(results[action]["valid"])
     # Metrics as the file stores them (float32, lists spread), NaN where a grasp has none.

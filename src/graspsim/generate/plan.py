@@ -258,11 +258,11 @@ def _sim_config(settings: Mapping[str, Any]) -> Config:
 
 
 def _actions(value: Any) -> tuple[str, ...]:
-    from graspsim.sim.label import ACTIONS, parse_actions
+    from graspsim.sim.actions import LABELS, parse_actions
 
     text = ",".join(_names(value, "actions")) if not isinstance(value, str) else value
     wanted = set(parse_actions(text.strip()))
-    return tuple(a for a in ACTIONS if a == "lift" or a in wanted)  # lift first, then in order
+    return tuple(a for a in LABELS if a == "lift" or a in wanted)  # lift first, then in order
 
 
 def job_from_settings(settings: Mapping[str, Any]) -> Job:

@@ -82,7 +82,8 @@ def label_unit(unit: Unit, record: ObjectRecord, context: JobContext) -> UnitRes
 
     world = world_for(record, context)
     poses, widths, samplers = unit_grasps(unit, world, context.seed)
-    outcomes = [label_in_world(world, pose, context.actions) for pose in poses]
+    # Typed results become the file's columns here, once (JSON-ready dicts, then columns).
+    outcomes = [label_in_world(world, pose, context.actions).to_dict() for pose in poses]
     return UnitResult.from_outcomes(
         unit.key, unit.object_name, poses, widths, samplers, context.actions, outcomes
     )

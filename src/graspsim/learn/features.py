@@ -47,6 +47,7 @@ import numpy as np
 import pandas as pd
 from scipy.spatial.transform import Rotation
 
+from graspsim.assets.grippers import DEFAULT_GRIPPER, GripperSpec
 from graspsim.errors import InputError
 from graspsim.learn.shape import ObjectShape
 
@@ -76,7 +77,6 @@ GEOMETRIC_COLUMNS = (
     "has_handle",
     "mouth_radius_m",
 )
-MAX_OPENING_M = 0.09
 HANDLE_CAP_M = 0.25
 GRAVITY = 9.81
 
@@ -129,19 +129,22 @@ def get_schema(name: str) -> FeatureSchema:
     return SCHEMAS[name]
 
 
-def closing_widths(mesh, poses: np.ndarray, resolution_m: float = 5e-4) -> np.ndarray:
+def closing_widths(
+    mesh, poses: np.ndarray, max_opening_m: float, resolution_m: float = 5e-4
+) -> np.ndarray:
     """The object's width between the pads of each grasp (n,), from the mesh.
 
     The width of :func:`graspsim.sampling.width.closing_width`: on the closing axis between the
     open pads each pad stops at the first material, so the width is the extent of the material
-    on ``[-h, h]`` (0 if none). Computed for every grasp alike (a dataset's ``width_m`` is the
-    antipodal sampler's contact distance, NaN for uniform grasps), with the generalized winding
-    number (libigl) as the inside test: one batched query, about 3 ms a grasp.
+    on ``[-h, h]``, ``h = max_opening_m / 2`` (0 if none). Computed for every grasp alike (a
+    dataset's ``width_m`` is the antipodal sampler's contact distance, NaN for uniform grasps),
+    with the generalized winding number (libigl) as the inside test: one batched query, about
+    3 ms a grasp.
     """
     import igl
 
     poses = np.asarray(poses, dtype=float).reshape(-1, 7)
-    half = MAX_OPENING_M / 2
+    half = max_opening_m / 2
     offsets = np.arange(-half, half + resolution_m / 2, resolution_m)
     closing = Rotation.from_quat(poses[:, 3:]).as_matrix()[:, :, 0]
     points = poses[:, None, :3] + offsets[None, :, None] * closing[:, None, :]
@@ -154,8 +157,11 @@ def closing_widths(mesh, poses: np.ndarray, resolution_m: float = 5e-4) -> np.nd
     return np.where(solid.any(axis=1), high - low, 0.0)
 
 
-def grasp_columns(shape: ObjectShape, poses: np.ndarray) -> pd.DataFrame:
-    """Pose and geometric columns of grasps ``poses`` (n, 7) of one object; one row per grasp."""
+def grasp_columns(
+    shape: ObjectShape, poses: np.ndarray, gripper: GripperSpec = DEFAULT_GRIPPER
+) -> pd.DataFrame:
+    """Pose and geometric columns of grasps ``poses`` (n, 7) of one object held by
+    ``gripper``; one row per grasp."""
     poses = np.asarray(poses, dtype=float).reshape(-1, 7)
     n = len(poses)
     p = poses[:, :3]
@@ -207,7 +213,7 @@ def grasp_columns(shape: ObjectShape, poses: np.ndarray) -> pd.DataFrame:
         com_y_grasp=com[:, 1],
         com_z_grasp=com[:, 2],
         weight_torque_nm=shape.mass_kg * GRAVITY * lever,
-        width_m=closing_widths(shape.mesh, poses),
+        width_m=closing_widths(shape.mesh, poses, gripper.max_opening_m),
         extent_x=np.full(n, shape.extents_m[0]),
         extent_y=np.full(n, shape.extents_m[1]),
         extent_z=np.full(n, shape.extents_m[2]),

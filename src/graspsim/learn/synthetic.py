@@ -25,8 +25,6 @@ from scipy.spatial.transform import Rotation
 from graspsim.learn.features import grasp_columns
 from graspsim.learn.shape import ObjectShape
 
-ACTIONS = ("lift", "pour", "push")
-
 
 @dataclass
 class SyntheticObject:
@@ -175,7 +173,7 @@ def make_dataset(grasps_per_object: int = 60, seed: int = 0, objects=OBJECTS) ->
     labels = {"lift": lift, "pour": pour, "push": push}
     reasons = {a: np.where(v, "valid", "rule") for a, v in labels.items()}
     return SyntheticDataset(
-        actions=list(ACTIONS),
+        actions=list(labels),
         objects=records,
         poses=np.vstack(poses),
         object_index=np.concatenate(index),

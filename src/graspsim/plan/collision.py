@@ -36,7 +36,6 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from graspsim.assets.gripper import OPEN_CTRL
 from graspsim.plan.arm import ArmGroup
 from graspsim.scene.arm_world import ArmWorld
 
@@ -81,7 +80,7 @@ class CollisionChecker:
         self.object_clearance_m = object_clearance_m
         self.checks = 0
         mujoco.mj_setState(model, self.data, world.start_state, mujoco.mjtState.mjSTATE_INTEGRATION)
-        self.data.qpos[world.finger_qpos] = OPEN_CTRL
+        self.data.qpos[world.finger_qpos] = world.gripper.open_ctrl
         self._is_arm = world.is_arm_geom
         self._is_robot = world.is_robot_geom
         self._is_object = world.is_object_geom

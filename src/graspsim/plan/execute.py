@@ -22,7 +22,6 @@ import numpy as np
 
 from graspsim.assets.objects import ObjectRecord, get_object
 from graspsim.config import DEFAULT, Config
-from graspsim.errors import InputError
 from graspsim.frames import normalize_pose7
 from graspsim.plan.choose import (
     Candidate,
@@ -37,15 +36,9 @@ from graspsim.plan.planner import ArmPlanner, PlannerSettings
 from graspsim.plan.rollout import run_plan
 from graspsim.sampling import rng_for
 from graspsim.scene.arm_world import BASE_POSITION, ArmWorld
+from graspsim.sim.actions import check_action
 
-ACTIONS = ("lift", "clean", "serve", "pour", "push", "pull")
 VIDEO_SIZE = (480, 360)
-
-
-def check_action(action: str) -> str:
-    if action not in ACTIONS:
-        raise InputError(f"unknown action {action!r} (choose from {', '.join(ACTIONS)})")
-    return action
 
 
 def _video_recorder(world: ArmWorld):
@@ -124,8 +117,8 @@ def execute(
             entry.update(planner.stats.to_dict())
             if candidate.needs_verification:
                 floating = labels.label(candidate.pose, action)
-                entry["floating"] = {"valid": floating["valid"], "reason": floating["reason"]}
-                if not floating["valid"]:
+                entry["floating"] = floating.to_dict()
+                if not floating.valid:
                     entry["reason"] = "not_verified"
                     continue
             started = time.perf_counter()
@@ -182,4 +175,4 @@ def _result(
     return result
 
 
-__all__ = ["ACTIONS", "check_action", "execute"]
+__all__ = ["execute"]

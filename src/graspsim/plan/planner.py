@@ -34,7 +34,9 @@ the result reports: ``unreachable`` (no IK solution, or the motion cannot be fol
 ``arm_collision`` (every solution touches something), ``no_path`` (RRTConnect failed).
 
 Times: ``ik_time_s`` covers steps 2 and 3 (the goal configurations), ``action_check_time_s``
-step 4 (following the action's motion kinematically), ``planning_time_s`` step 5.
+step 4 (following the action's motion kinematically), ``planning_time_s`` step 5: wall time
+(``perf_counter``), what a caller waits; the same three as process (CPU) time, ``*_cpu_s``,
+which a busy neighbour on a shared machine does not stretch (``graspsim bench`` reports those).
 """
 
 from __future__ import annotations
@@ -47,7 +49,6 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from graspsim.assets.gripper import OPEN_CTRL
 from graspsim.frames import invert_transform, matrix_to_pose7, quat_xyzw_to_wxyz
 from graspsim.plan.arm import READY, ArmGroup
 from graspsim.plan.collision import CollisionChecker
@@ -113,11 +114,15 @@ def action_planners(action: str) -> list[ActionPlanner]:
 
 @dataclass
 class PlanningStats:
-    """Time spent on one attempted grasp, whether or not it was planned (seconds)."""
+    """Time spent on one attempted grasp, whether or not it was planned (seconds): wall time,
+    and the same as process time (``*_cpu_s``)."""
 
     ik_time_s: float = 0.0
     action_check_time_s: float = 0.0
     planning_time_s: float = 0.0
+    ik_cpu_s: float = 0.0
+    action_check_cpu_s: float = 0.0
+    planning_cpu_s: float = 0.0
 
     def to_dict(self) -> dict[str, float]:
         return {
@@ -147,7 +152,7 @@ def arm_lift_schedule(grasp: np.ndarray, world: ArmWorld) -> Schedule:
     """The lift trial's schedule (approach, settle, close, lift, hold) without its tugs."""
     config = world.config.trial
     tick_s = config.control_period_steps * world.model.opt.timestep
-    full = lift_schedule(grasp[:3, 2], tick_s, config)
+    full = lift_schedule(grasp[:3, 2], tick_s, config, world.gripper)
     end = full.phases["shake"]
     schedule = Schedule(tick_s=tick_s, mount=full.mount[:end], fingers=full.fingers[:end])
     schedule.phases = {k: v for k, v in full.phases.items() if v < end}
@@ -207,7 +212,9 @@ class ArmPlanner:
         lifted[:3, 3] += lifted_target[:3]
         object_world = lifted @ invert_transform(grasp) @ world.start_object_pose_world()
         self.group.put(d, q_lifted)
-        width, _ = closing_width(world.record.mesh, pose7, 2 * OPEN_CTRL, resolution_m=2e-3)
+        width, _ = closing_width(
+            world.record.mesh, pose7, world.gripper.max_opening_m, resolution_m=2e-3
+        )
         d.qpos[world.finger_qpos] = width / 2
         d.qpos[world.object_qpos] = _pose_qpos(object_world)
         mujoco.mj_kinematics(world.model, d)
@@ -267,8 +274,8 @@ class ArmPlanner:
         schedule = arm_lift_schedule(grasp, world)
         failure: PlanningError | None = None
         chosen = None
-        clock = time.perf_counter()
-        checking = 0.0
+        clock, cpu = time.perf_counter(), time.process_time()
+        checking = checking_cpu = 0.0
         try:
             seeds = np.array([self.start_q, *self.recent])
             solutions = self.ik.solutions(pre, seeds, self.rng, self.checker.is_free)
@@ -280,10 +287,11 @@ class ArmPlanner:
                 except PlanningError as error:
                     failure = failure or error
                     continue
-                check_started = time.perf_counter()
+                check_started, check_cpu = time.perf_counter(), time.process_time()
                 lift = self._predicted_lift(grasp, pose7, schedule, lift_joints.joints[-1])
                 variants = self._feasible_variants(action, lift, lift_joints.joints[-1])
                 checking += time.perf_counter() - check_started
+                checking_cpu += time.process_time() - check_cpu
                 if not variants and action != "lift":
                     failure = Unreachable(f"the arm cannot follow the {action} motion")
                     continue
@@ -294,18 +302,21 @@ class ArmPlanner:
         finally:
             self.stats.ik_time_s = time.perf_counter() - clock - checking
             self.stats.action_check_time_s = checking
+            self.stats.ik_cpu_s = time.process_time() - cpu - checking_cpu
+            self.stats.action_check_cpu_s = checking_cpu
         if chosen is None:
             assert failure is not None  # the loop ended early only after failed solutions
             raise failure
         q_pre, lift_joints, variants = chosen
         self.recent = [q_pre, *self.recent[: self.settings.recent_seeds - 1]]
-        planning_started = time.perf_counter()
+        planning_started, planning_cpu = time.perf_counter(), time.process_time()
         try:
             seed = int(self.rng.integers(2**31 - 1))
             path = plan_path(self.checker, self.start_q, q_pre, s.rrt, seed=seed)
             transit = time_parameterize(path.waypoints, self.group.velocity, schedule.tick_s)
         finally:
             self.stats.planning_time_s = time.perf_counter() - planning_started
+            self.stats.planning_cpu_s = time.process_time() - planning_cpu
         close = schedule.phases["close"]
         return GraspPlan(
             grasp=pose7,

@@ -37,7 +37,6 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from graspsim.assets.gripper import OPEN_CTRL
 from graspsim.plan.arm import ArmGroup
 from graspsim.plan.ik import ArmIK
 from graspsim.plan.planner import GraspPlan
@@ -195,9 +194,9 @@ def run_plan(
     world.set_state(world.start_state)
     stepper = _Stepper(world, on_tick)
     for q in plan.transit.positions[1:]:
-        stepper.tick(q, OPEN_CTRL)
+        stepper.tick(q, world.gripper.open_ctrl)
     for _ in range(max(1, round(SETTLE_S / plan.lift_schedule.tick_s))):
-        stepper.tick(plan.q_pre, OPEN_CTRL)
+        stepper.tick(plan.q_pre, world.gripper.open_ctrl)
     stepper.phase = "lift"
     lift = _lift(world, plan, stepper)
     execution = Execution(False, lift.verdict.reason, lift.to_dict())

@@ -38,16 +38,16 @@ import numpy as np
 from dm_control import mjcf
 from scipy.spatial.transform import Rotation
 
-from graspsim.assets import gripper as gripper_model
 from graspsim.assets import robot
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import DEFAULT, Config
 from graspsim.frames import pose7_to_matrix
+from graspsim.scene.contents import add_particles, place_contents
 from graspsim.scene.kitchen import OBJECT_SPOT, add_object, compile_model, kitchen_arena
 from graspsim.scene.world import ObjectWorld, _id, _is_under
 
 ROBOT = "tiago/"
-GRIPPER = ROBOT + robot.GRIPPER_PREFIX
+HAND = ROBOT + robot.GRIPPER_PREFIX  # the hand's names in the arm scene
 BASE_POSITION = np.array([-0.75, 0.0, 0.0])
 BASE_YAW_RAD = 0.0
 # The pose the robot arrives at the table in: torso up, upper arm out to the right, elbow up,
@@ -62,8 +62,8 @@ READY_QPOS: dict[str, float] = {
     "arm_5_joint": 1.06,
     "arm_6_joint": -1.39,
     "arm_7_joint": 0.33,
-    robot.FINGER_JOINTS[0]: gripper_model.OPEN_CTRL,
-    robot.FINGER_JOINTS[1]: gripper_model.OPEN_CTRL,
+    robot.FINGER_JOINTS[0]: robot.GRIPPER.open_ctrl,
+    robot.FINGER_JOINTS[1]: robot.GRIPPER.open_ctrl,
 }
 
 
@@ -110,9 +110,9 @@ class ArmWorld(ObjectWorld):
         self.record, self.config = record, config
         self.kinematic_model = kinematic_model
         self.object_yaw_rad, self.particle_radius_m = object_yaw_rad, particle_radius_m
-        self._bind(model, record, GRIPPER)
+        self._bind(model, record, robot.GRIPPER, HAND)
         m, body = model, mujoco.mjtObj.mjOBJ_BODY
-        self._active = self._scene(m, _id(m, body, GRIPPER + "gripper_link"))
+        self._active = self._scene(m, _id(m, body, HAND + "gripper_link"))
         robot_root = _id(m, body, ROBOT + "base_link")
         collides = (m.geom_contype > 0) | (m.geom_conaffinity > 0)
         robot_bodies = [b for b in range(m.nbody) if _is_under(m, b, robot_root)]
@@ -131,8 +131,6 @@ class ArmWorld(ObjectWorld):
     ) -> ArmWorld:
         """Compile the kitchen with ``record`` (turned by ``object_yaw_rad``), its particles
         (a container, with ``contents``) and the robot; settle the object, the robot ready."""
-        from graspsim.sim.contents import add_particles, place_contents
-
         arena = kitchen_arena(config)
         add_object(arena, record, config)
         arena.find("attachment_frame", record.name).quat = _yaw_quat_wxyz(object_yaw_rad)

@@ -7,7 +7,7 @@ state. It also knows which geoms are whose, so contacts can be read by meaning.
 Fidelity (``config.fidelity``). At ``reference`` a container's particles are simulated in every
 rollout, in one model. At ``fast`` the world holds two compiled models of the same scene: a
 *rigid* one, without particles, whose object carries their mass frozen in place
-(:func:`~graspsim.sim.contents.rigid_load`), and a *contents* one with the particles. Trials and
+(:func:`~graspsim.scene.contents.rigid_load`), and a *contents* one with the particles. Trials and
 the actions in which contents decide nothing run in the rigid model; :meth:`insert_contents`
 moves the current state into the contents model, with the particles put back where they were
 filled, at rest in the object's frame, when a rollout reaches the part where they matter (the
@@ -24,16 +24,19 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from graspsim.assets import gripper as gripper_model
+from graspsim.assets.grippers import DEFAULT_GRIPPER, PREFIX, GripperSpec
+from graspsim.assets.grippers import floating as floating_gripper
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import DEFAULT, Config
 from graspsim.errors import ModelError
 from graspsim.frames import matrix_to_pose7, pose7_to_matrix
+from graspsim.scene import contents as filling
+from graspsim.scene.contents import add_particles, rigid_load
 from graspsim.scene.kitchen import OBJECT_SPOT, add_object, compile_model, kitchen_arena
 from graspsim.scene.world import CompiledScene, ObjectWorld, _id
 
 HAND = "floating_gripper/"
-FINGERS = HAND + gripper_model.PREFIX
+FINGERS = HAND + PREFIX
 PARKED_POSITION = np.array([0.0, 0.0, 2.0])  # far above the table: out of the way while settling
 
 
@@ -47,19 +50,20 @@ class TrialWorld(ObjectWorld):
         config: Config,
         model: mujoco.MjModel,
         *,
+        gripper: GripperSpec = DEFAULT_GRIPPER,
         contents_model: mujoco.MjModel | None = None,
         fill: Any = None,
         thinned: bool = False,
     ) -> None:
         self.record, self.config = record, config
-        self._bind(model, record, FINGERS)
+        self._bind(model, record, gripper, FINGERS)
         obj, m = mujoco.mjtObj, model
-        self.mount_body = _id(m, obj.mjOBJ_BODY, HAND + gripper_model.MOUNT_BODY)
-        self.hand_body = _id(m, obj.mjOBJ_BODY, HAND + gripper_model.HAND_BODY)
+        self.mount_body = _id(m, obj.mjOBJ_BODY, HAND + floating_gripper.MOUNT_BODY)
+        self.hand_body = _id(m, obj.mjOBJ_BODY, HAND + floating_gripper.HAND_BODY)
         self.mount_actuators = np.array(
-            [_id(m, obj.mjOBJ_ACTUATOR, HAND + n) for n in gripper_model.MOUNT_JOINTS]
+            [_id(m, obj.mjOBJ_ACTUATOR, HAND + n) for n in floating_gripper.MOUNT_JOINTS]
         )
-        mount_joints = [_id(m, obj.mjOBJ_JOINT, HAND + n) for n in gripper_model.MOUNT_JOINTS]
+        mount_joints = [_id(m, obj.mjOBJ_JOINT, HAND + n) for n in floating_gripper.MOUNT_JOINTS]
         self.mount_qpos = np.array([m.jnt_qposadr[j] for j in mount_joints])
         self._primary = self._scene(m, self.mount_body)
         self._contents = None
@@ -77,9 +81,14 @@ class TrialWorld(ObjectWorld):
 
     @classmethod
     def build(
-        cls, record: ObjectRecord, config: Config = DEFAULT, *, contents: bool = True
+        cls,
+        record: ObjectRecord,
+        config: Config = DEFAULT,
+        *,
+        gripper: GripperSpec = DEFAULT_GRIPPER,
+        contents: bool = True,
     ) -> TrialWorld:
-        """Compile the kitchen with ``record``, the floating gripper and (for a container with
+        """Compile the kitchen with ``record``, the floating ``gripper`` and (for a container with
         ``contents``) its particles, as the fidelity asks (module docstring), and settle it.
 
         Loose contents (their surface would reach the rim at a tilt under
@@ -87,30 +96,36 @@ class TrialWorld(ObjectWorld):
         object is merely held, so they decide the lift too: such a world is simulated as the
         reference does at either fidelity.
         """
-        from graspsim.sim import contents as filling
-
         fast = config.fidelity == "fast"
         fill = filling.place_contents(record, config.contents, config.contents.count)
         fill = fill if contents else None
         if fast and fill is not None:
             fast = filling.spill_tilt_deg(record, fill) >= config.fast.loose_spill_tilt_deg
         if not fast:
-            model = _compile(record, config, fill, joints="free")
-            return cls(record, config, model, fill=fill)
+            model = _compile(record, config, gripper, fill, joints="free")
+            return cls(record, config, model, gripper=gripper, fill=fill)
         settings = config.fast
         if fill is not None and settings.particle_count:
             fill = filling.place_contents(record, _fewer_particles(config), settings.particle_count)
         rigid = _compile(
-            record, config, None, load=fill, max_hull_vertices=settings.rigid_max_hull_vertices
+            record,
+            config,
+            gripper,
+            None,
+            load=fill,
+            max_hull_vertices=settings.rigid_max_hull_vertices,
         )
         full = None
         if fill is not None:
             full = _compile(
-                record, config, fill, joints=settings.particle_joints,
+                record, config, gripper, fill, joints=settings.particle_joints,
                 max_hull_vertices=settings.max_hull_vertices,
             )  # fmt: skip
         thinned = settings.rigid_max_hull_vertices is not None
-        return cls(record, config, rigid, contents_model=full, fill=fill, thinned=thinned)
+        return cls(
+            record, config, rigid, gripper=gripper, contents_model=full, fill=fill,
+            thinned=thinned,
+        )  # fmt: skip
 
     # ------------------------------------------------------------------ the active model
 
@@ -168,7 +183,9 @@ class TrialWorld(ObjectWorld):
             return self
         if self._collision_world is None:
             reference = replace(self.config, fidelity="reference")
-            self._collision_world = TrialWorld.build(self.record, reference, contents=False)
+            self._collision_world = TrialWorld.build(
+                self.record, reference, gripper=self.gripper, contents=False
+            )
         return self._collision_world
 
     # ------------------------------------------------------------------ state
@@ -179,8 +196,8 @@ class TrialWorld(ObjectWorld):
         m, d = self.model, self.data
         self.park_gripper()
         mujoco.mj_resetData(m, d)
-        d.ctrl[self.finger_actuators] = gripper_model.OPEN_CTRL
-        d.qpos[self.finger_qpos] = gripper_model.OPEN_CTRL
+        d.ctrl[self.finger_actuators] = self.gripper.open_ctrl
+        d.qpos[self.finger_qpos] = self.gripper.open_ctrl
         mujoco.mj_forward(m, d)
         mujoco.mj_step(m, d, nstep=int(round(self.config.trial.object_settle_s / m.opt.timestep)))
         d.qvel[:] = 0.0
@@ -207,7 +224,7 @@ class TrialWorld(ObjectWorld):
         """Put the grasp frame (4x4, world) at the mount: joint offsets then move from there."""
         pose = matrix_to_pose7(grasp_world)
         for scene in self._scenes():
-            gripper_model.set_floating_gripper_pose(scene.model, pose, HAND)
+            floating_gripper.set_floating_gripper_pose(scene.model, pose, HAND)
 
     # ------------------------------------------------------------------ contacts
 
@@ -218,7 +235,7 @@ class TrialWorld(ObjectWorld):
         self.place_gripper(grasp_world)
         mujoco.mj_setState(m, d, self.start_state, mujoco.mjtState.mjSTATE_INTEGRATION)
         d.qpos[self.mount_qpos] = 0.0
-        d.qpos[self.finger_qpos] = gripper_model.OPEN_CTRL
+        d.qpos[self.finger_qpos] = self.gripper.open_ctrl
         mujoco.mj_kinematics(m, d)
         mujoco.mj_collision(m, d)
         n = d.ncon
@@ -245,20 +262,19 @@ def _fewer_particles(config: Config):
 def _compile(
     record: ObjectRecord,
     config: Config,
+    gripper: GripperSpec,
     fill: Any,
     *,
     joints: str = "free",
     load: Any = None,
     max_hull_vertices: int | None = None,
 ) -> mujoco.MjModel:
-    """The kitchen, the object, the floating gripper and, if ``fill``, its particles on
+    """The kitchen, the object, the floating ``gripper`` and, if ``fill``, its particles on
     ``joints``; ``load``: contents carried as a rigid load of the object instead."""
-    from graspsim.sim.contents import add_particles, rigid_load
-
     arena = kitchen_arena(config)
     inertial = rigid_load(record, load) if load is not None else None
     add_object(arena, record, config, inertial=inertial, max_hull_vertices=max_hull_vertices)
-    arena.attach(gripper_model.floating_gripper_mjcf(config.physics))
+    arena.attach(floating_gripper.floating_gripper_mjcf(gripper, config.physics))
     if fill is not None:
         add_particles(arena, fill, OBJECT_SPOT, joints=joints)
     model = compile_model(arena)

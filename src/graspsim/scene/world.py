@@ -15,17 +15,12 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from graspsim.assets import gripper as gripper_model
+from graspsim.assets.grippers import GripperSpec
+from graspsim.assets.grippers.measure import pad_gap
+from graspsim.assets.mjcf_compile import element_id as _id
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import Config
 from graspsim.errors import ModelError
-
-
-def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
-    index = mujoco.mj_name2id(model, kind, name)
-    if index < 0:
-        raise ModelError(f"model has no {kind.name[6:].lower()} {name!r}")
-    return index
 
 
 def _is_under(model: mujoco.MjModel, body: int, ancestor: int) -> bool:
@@ -84,16 +79,19 @@ class CompiledScene:
 class ObjectWorld:
     """The object, the gripper and the table of a compiled scene, and what is read of them.
 
-    A subclass calls :meth:`_bind` with its model and the gripper's name prefix, sets
+    A subclass calls :meth:`_bind` with its model, its hand and the hand's name prefix, sets
     ``self._active`` to the :class:`CompiledScene` being simulated, then calls
     :meth:`_settle_start`.
     """
 
     record: ObjectRecord
     config: Config
+    gripper: GripperSpec
     _active: CompiledScene
 
-    def _bind(self, model: mujoco.MjModel, record: ObjectRecord, gripper_prefix: str) -> None:
+    def _bind(
+        self, model: mujoco.MjModel, record: ObjectRecord, gripper: GripperSpec, prefix: str
+    ) -> None:
         """Look up the object's free joint, the gripper's site, fingers and pads, the table."""
         obj, body, geom = mujoco.mjtObj, mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_GEOM
         m = model
@@ -104,20 +102,16 @@ class ObjectWorld:
             raise ModelError(f"object {record.name!r} is not on a free joint")
         self.object_qpos = slice(m.jnt_qposadr[joint], m.jnt_qposadr[joint] + 7)
         self.object_dof = slice(m.jnt_dofadr[joint], m.jnt_dofadr[joint] + 6)
-        self.grasp_site = _id(m, obj.mjOBJ_SITE, gripper_prefix + gripper_model.GRASP_SITE)
+        self.gripper = gripper
+        self.grasp_site = _id(m, obj.mjOBJ_SITE, prefix + gripper.grasp_site)
         self.finger_actuators = np.array(
-            [_id(m, obj.mjOBJ_ACTUATOR, gripper_prefix + n)
-             for n in gripper_model.FINGER_ACTUATORS]
-        )  # fmt: skip
-        finger_joints = [
-            _id(m, obj.mjOBJ_JOINT, gripper_prefix + n) for n in gripper_model.FINGER_JOINTS
-        ]
-        self.finger_qpos = np.array([m.jnt_qposadr[j] for j in finger_joints])
-        self.left_pad, self.right_pad = (
-            _id(m, geom, gripper_prefix + p) for p in gripper_model.PADS
+            [_id(m, obj.mjOBJ_ACTUATOR, prefix + n) for n in gripper.finger_actuators]
         )
+        finger_joints = [_id(m, obj.mjOBJ_JOINT, prefix + n) for n in gripper.finger_joints]
+        self.finger_qpos = np.array([m.jnt_qposadr[j] for j in finger_joints])
+        self.left_pad, self.right_pad = (_id(m, geom, prefix + p) for p in gripper.pads)
         self.table_geom = _id(m, geom, "table")
-        self._gripper_prefix = gripper_prefix
+        self._gripper_prefix = prefix
         self._bounds = np.asarray(record.mesh.bounds)
 
     def _scene(self, model: mujoco.MjModel, hand_root: int) -> CompiledScene:
@@ -194,7 +188,7 @@ class ObjectWorld:
         return self._start_object_pose.copy()
 
     def pad_gap(self) -> float:
-        return gripper_model.pad_gap(self.model, self.data, self._gripper_prefix)
+        return pad_gap(self.model, self.data, self.gripper, self._gripper_prefix)
 
     # ------------------------------------------------------------------ particles, contacts
 

@@ -21,40 +21,29 @@ weaker one, *held*: the lift ended with the object between the pads, both touchi
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
-
 from graspsim.config import LiftCriteria
+from graspsim.sim.results import LiftMetrics, Verdict
 
 LIFT_REASONS = ("ok", "collision", "approach_collision", "missed", "dropped", "slipped", "rotated")
 # Lift outcomes in which the object is still between the pads at the end: the gate for actions.
 HELD_REASONS = frozenset({"ok", "slipped", "rotated"})
 
 
-@dataclass(frozen=True)
-class Verdict:
-    valid: bool
-    reason: str
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"valid": self.valid, "reason": self.reason}
-
-
-def judge_lift(metrics: dict[str, Any], criteria: LiftCriteria) -> Verdict:
+def judge_lift(metrics: LiftMetrics, criteria: LiftCriteria) -> Verdict:
     """The lift verdict from a trial's metrics (see the module docstring for the order)."""
-    if metrics.get("collision", False):
+    if metrics.collision:
         return Verdict(False, "collision")
     if (
-        metrics["approach_shift_m"] > criteria.max_approach_shift_m
-        or metrics["approach_rotation_deg"] > criteria.max_approach_rotation_deg
+        metrics.approach_shift_m > criteria.max_approach_shift_m
+        or metrics.approach_rotation_deg > criteria.max_approach_rotation_deg
     ):
         return Verdict(False, "approach_collision")
-    if metrics["closed_width_m"] < criteria.min_width_m:
+    if metrics.closed_width_m < criteria.min_width_m:
         return Verdict(False, "missed")
-    if not metrics["object_in_gripper"]:
+    if not metrics.object_in_gripper:
         return Verdict(False, "dropped")
-    if metrics["slip_m"] > criteria.max_slip_m:
+    if metrics.slip_m > criteria.max_slip_m:
         return Verdict(False, "slipped")
-    if metrics["rotation_deg"] > criteria.max_rotation_deg:
+    if metrics.rotation_deg > criteria.max_rotation_deg:
         return Verdict(False, "rotated")
     return Verdict(True, "ok")

@@ -11,38 +11,25 @@ from typing import Any
 
 import numpy as np
 
-from graspsim.assets.gripper import OPEN_CTRL
+from graspsim.assets.grippers import DEFAULT_GRIPPER, GripperSpec
 from graspsim.assets.objects import ObjectRecord, get_object
 from graspsim.config import DEFAULT, Config
 from graspsim.errors import InputError
 from graspsim.frames import normalize_pose7
 from graspsim.sampling.width import closing_width
 from graspsim.scene.hand_world import TrialWorld, object_to_world
-from graspsim.sim.actions import ACTIONS as ROLLOUTS
+from graspsim.sim.actions import ACTIONS, parse_actions
+from graspsim.sim.results import ActionResult, LabelResult, Verdict
 from graspsim.sim.trial import run_lift
 
-ACTIONS = ("lift", *ROLLOUTS)
-MAX_OPENING_M = 2 * OPEN_CTRL
 
-
-def parse_actions(text: str) -> list[str]:
-    """``"lift"``, an action, a comma list, or ``"all"`` (the five). Unknown names: InputError."""
-    names = list(ROLLOUTS) if text == "all" else [n.strip() for n in text.split(",") if n.strip()]
-    unknown = [n for n in names if n not in ACTIONS]
-    if unknown or not names:
-        raise InputError(
-            f"unknown action {', '.join(unknown) or text!r} (choose from {', '.join(ACTIONS)}, all)"
-        )
-    return names
-
-
-def check_grasp(record: ObjectRecord, pose: np.ndarray) -> np.ndarray:
+def check_grasp(record: ObjectRecord, pose: np.ndarray, gripper: GripperSpec) -> np.ndarray:
     """Normalise the quaternion; refuse NaN, a zero quaternion or a grasp wider than the opening."""
     pose = normalize_pose7(pose)
-    width, too_wide = closing_width(record.mesh, pose, MAX_OPENING_M)
+    width, too_wide = closing_width(record.mesh, pose, gripper.max_opening_m)
     if too_wide:
         raise InputError(
-            f"the object is wider than the gripper opens ({1000 * MAX_OPENING_M:.0f} mm) "
+            f"the object is wider than the gripper opens ({1000 * gripper.max_opening_m:.0f} mm) "
             "along this grasp's closing axis"
         )
     return pose
@@ -65,14 +52,13 @@ def label_in_world(
     on_tick: Callable[[TrialWorld], None] | None = None,
     *,
     video: str | Path | None = None,
-) -> dict[str, dict[str, Any]]:
+) -> LabelResult:
     """Labels of one checked grasp (pose7, object frame) for ``lift`` and each of ``actions``.
 
     The bulk entry point (datasets call it per grasp on a world built once per object): the
     grasp is simulated once and each action rolls out from the lifted snapshot whenever the
-    object is still held (``lift_failed`` otherwise: it was not held at all). Returns
-    ``{action: {"valid", "reason", "metrics"}}`` with ``lift`` first. ``video``: also film the
-    lift and every rollout to this mp4.
+    object is still held (``lift_failed`` otherwise: it was not held at all). ``video``: also
+    film the lift and every rollout to this mp4.
     """
     if video is None:
         return _label(world, pose, actions, on_tick)
@@ -104,31 +90,20 @@ def _label(
     pose: np.ndarray,
     actions: Sequence[str],
     on_tick: Callable[[TrialWorld], None] | None,
-) -> dict[str, dict[str, Any]]:
-    record = world.record
+) -> LabelResult:
     lift = run_lift(world, pose, on_tick=on_tick)
-    results = {"lift": lift.to_dict()}
-    # The lift's own slip and turn travel with every action, so users can still filter strictly.
-    strict = {
-        "lift_valid": lift.verdict.valid,
-        "lift_slip_m": lift.metrics["slip_m"],
-        "lift_rotation_deg": lift.metrics["rotation_deg"],
-    }
+    results: dict[str, ActionResult] = {}
     for name in actions:
         if name == "lift":
             continue
-        if name == "pour" and record.opening is None:
+        if name == "pour" and world.record.opening is None:
             # A property of the object, whatever the grasp: nothing to pour from.
-            results[name] = {"valid": False, "reason": "no_opening", "metrics": {}}
-            continue
-        if not lift.held:
-            results[name] = {"valid": False, "reason": "lift_failed", "metrics": {}}
-            continue
-        before = world.rollout_steps
-        results[name] = ROLLOUTS[name](world, lift, on_tick).to_dict()
-        results[name]["metrics"].update(strict)
-        results[name]["metrics"]["simulated_steps"] = world.rollout_steps - before
-    return results
+            results[name] = ActionResult(Verdict(False, "no_opening"))
+        elif not lift.held:
+            results[name] = ActionResult(Verdict(False, "lift_failed"))
+        else:
+            results[name] = ACTIONS[name](world, lift, on_tick)
+    return LabelResult(lift, results)
 
 
 def label_grasp(
@@ -138,18 +113,19 @@ def label_grasp(
     *,
     video: str | Path | None = None,
     config: Config = DEFAULT,
+    gripper: GripperSpec = DEFAULT_GRIPPER,
     world: TrialWorld | None = None,
 ) -> dict[str, Any]:
     """Simulate ``pose`` (object frame) on the object and judge it for the asked actions.
 
-    The checked entry point of ``graspsim trial``: ``actions`` is parsed, the pose checked
-    (a grasp wider than the opening is refused), and ``video`` rendered if asked.
+    The checked entry point of ``graspsim trial``, and its JSON: ``actions`` is parsed, the
+    pose checked (a grasp wider than the opening is refused), and ``video`` rendered if asked.
     """
     record = object_name if isinstance(object_name, ObjectRecord) else get_object(object_name)
     wanted = parse_actions(actions)
-    pose = check_grasp(record, np.asarray(pose, dtype=float))
-    world = world or TrialWorld.build(record, config)
-    results = label_in_world(world, pose, wanted, video=video)
+    pose = check_grasp(record, np.asarray(pose, dtype=float), gripper)
+    world = world or TrialWorld.build(record, config, gripper=gripper)
+    results = label_in_world(world, pose, wanted, video=video).to_dict()
     return {
         "object": record.name,
         "pose": [round(float(v), 6) for v in pose],

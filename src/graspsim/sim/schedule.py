@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from graspsim.assets.gripper import CLOSED_CTRL, OPEN_CTRL
+from graspsim.assets.grippers import GripperSpec
 from graspsim.config import TrialConfig
 
 _AXIS = {"x": 0, "y": 1, "z": 2}
@@ -89,8 +89,8 @@ def target_pose_world(grasp_world: np.ndarray, target: np.ndarray) -> np.ndarray
 
     Targets are offsets from the grasp pose ``grasp_world = (p, R)``: the grasp frame sits at
     ``p + t`` turned by ``R_x(rx) R_y(ry) R_z(rz) R`` (world axes, ``rz`` first) about that point,
-    as the floating gripper's joints move it (:mod:`graspsim.assets.gripper`). Any hand that
-    tracks these poses (the arm) carries out the same schedule.
+    as the floating gripper's joints move it (:mod:`graspsim.assets.grippers.floating`). Any
+    hand that tracks these poses (the arm) carries out the same schedule.
     """
     pose = np.eye(4)
     turn = Rotation.from_euler("XYZ", target[3:6])  # intrinsic XYZ = R_x R_y R_z
@@ -106,8 +106,11 @@ def axis_vector(name: str) -> np.ndarray:
     return vector
 
 
-def lift_schedule(approach_world: np.ndarray, tick_s: float, config: TrialConfig) -> Schedule:
-    """Approach along ``approach_world`` (unit, world), close, lift, hold, tug, hold.
+def lift_schedule(
+    approach_world: np.ndarray, tick_s: float, config: TrialConfig, gripper: GripperSpec
+) -> Schedule:
+    """Approach along ``approach_world`` (unit, world), close, lift, hold, tug, hold (the
+    fingers at ``gripper``'s open and closed targets).
 
     Mount targets are offsets from the grasp pose in world axes; the schedule starts at the
     pre-grasp offset ``-pregrasp_distance * approach``.
@@ -116,12 +119,12 @@ def lift_schedule(approach_world: np.ndarray, tick_s: float, config: TrialConfig
     start = np.zeros(6)
     start[:3] = -config.pregrasp_distance_m * np.asarray(approach_world)
     schedule.mount.append(start)
-    schedule.fingers.append(OPEN_CTRL)
+    schedule.fingers.append(gripper.open_ctrl)
     schedule.phases["approach"] = 0
     schedule.move(-start, config.approach_duration_s)
     schedule.hold(config.settle_duration_s)
     schedule.begin("close")
-    schedule.hold(config.close_duration_s, fingers=CLOSED_CTRL)
+    schedule.hold(config.close_duration_s, fingers=gripper.closed_ctrl)
     schedule.begin("lift")
     schedule.move(np.array([0, 0, config.lift_height_m, 0, 0, 0]), config.lift_duration_s)
     schedule.hold(config.hold_duration_s)

@@ -9,26 +9,28 @@ An action is three things, kept apart so that any hand can carry it out:
   gripper's :func:`roll_out` here; the arm tracks the same targets in ``graspsim.plan``);
 - ``judge(trace, plan, world) -> ActionResult``: the criteria, read off the trace alone.
 
-Rolling out never decides anything; judging never simulates. A world is anything with the
-attributes of :class:`HandWorld` (the floating gripper's ``TrialWorld`` or the arm's world).
+Rolling out never decides anything; judging never simulates. Plans, traces and judges read a
+:class:`HandWorld` (the floating gripper's ``TrialWorld`` or the arm's world); the rollout here
+drives the floating gripper's ``TrialWorld``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import mujoco
 import numpy as np
 
-from graspsim.assets.gripper import CLOSED_CTRL
+from graspsim.assets.grippers import GripperSpec
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import Config
+from graspsim.errors import SimulationError
 from graspsim.scene import TABLE_TOP_Z
-from graspsim.sim.judge import Verdict
+from graspsim.scene.hand_world import TrialWorld
+from graspsim.sim.results import ActionResult, LiftResult
 from graspsim.sim.schedule import Schedule
-from graspsim.sim.trial import LiftResult
 
 
 class HandWorld(Protocol):
@@ -36,6 +38,7 @@ class HandWorld(Protocol):
 
     record: ObjectRecord
     config: Config
+    gripper: GripperSpec
     model: mujoco.MjModel
     data: mujoco.MjData
     object_body: int
@@ -51,7 +54,7 @@ class HandWorld(Protocol):
     def particles_in_object(self) -> np.ndarray: ...
 
 
-TickCallback = Callable[[Any], None]
+TickCallback = Callable[[Any], None]  # called with the world after every control tick
 
 
 @dataclass
@@ -70,6 +73,7 @@ class Trace:
     n_particles: int = 0  # particles simulated in this rollout (0: none, or not yet inserted)
     out_at_start: int = 0  # particles already outside the object when the rollout began
     stopped_early: bool = False  # the rollout ended once its outcome was decided
+    steps: int = 0  # physics steps simulated
 
     def __len__(self) -> int:
         return len(self.held)
@@ -103,7 +107,7 @@ class Trace:
         return np.degrees(np.arccos(np.clip(up[:, 2], -1.0, 1.0)))
 
 
-StopRule = Callable[[Any, Trace, int], bool]
+StopRule = Callable[[HandWorld, Trace, int], bool]
 
 
 @dataclass
@@ -128,15 +132,6 @@ class ActionPlan:
         self.marks[name] = len(self.schedule)
 
 
-@dataclass
-class ActionResult:
-    verdict: Verdict
-    metrics: dict[str, Any]
-
-    def to_dict(self) -> dict[str, Any]:
-        return {**self.verdict.to_dict(), "metrics": self.metrics}
-
-
 Planner = Callable[[HandWorld, LiftResult], ActionPlan]
 Judge = Callable[[Trace, ActionPlan, HandWorld], ActionResult]
 
@@ -148,10 +143,10 @@ class Action:
     name: str
     plan: Planner
     judge: Judge
-    run: Callable[..., ActionResult] | None = None
+    run: Callable[[TrialWorld, LiftResult, TickCallback | None], ActionResult] | None = None
 
     def __call__(
-        self, world: HandWorld, lift: LiftResult, on_tick: TickCallback | None = None
+        self, world: TrialWorld, lift: LiftResult, on_tick: TickCallback | None = None
     ) -> ActionResult:
         """Roll the action out from the lift's snapshot with the floating gripper; judge it."""
         if self.run is not None:
@@ -162,19 +157,21 @@ class Action:
 def rollout_and_judge(
     plan: Planner,
     judge: Judge,
-    world: HandWorld,
+    world: TrialWorld,
     lift: LiftResult,
     on_tick: TickCallback | None = None,
 ) -> ActionResult:
+    """Restore the lifted snapshot, plan, roll out and judge; the result counts its steps."""
     restore_lifted(world, lift)
     action_plan = plan(world, lift)
     trace = roll_out(world, action_plan, on_tick)
-    return judge(trace, action_plan, world)
+    return replace(judge(trace, action_plan, world), simulated_steps=trace.steps)
 
 
-def restore_lifted(world: Any, lift: LiftResult) -> None:
+def restore_lifted(world: TrialWorld, lift: LiftResult) -> None:
     """Put the floating gripper's world back into the lift's snapshot."""
-    assert lift.lifted_state is not None and lift.grasp_world is not None
+    if lift.lifted_state is None:
+        raise SimulationError(f"the lift ended {lift.verdict.reason!r}: no held state to act from")
     world.place_gripper(lift.grasp_world)
     world.set_state(lift.lifted_state)
 
@@ -184,7 +181,7 @@ def begin_schedule(world: HandWorld, lift: LiftResult) -> Schedule:
     tick_s = world.config.trial.control_period_steps * world.model.opt.timestep
     schedule = Schedule(tick_s=tick_s)
     schedule.mount.append(np.asarray(lift.lifted_mount_target, dtype=float).copy())
-    schedule.fingers.append(CLOSED_CTRL)
+    schedule.fingers.append(world.gripper.closed_ctrl)
     return schedule
 
 
@@ -199,7 +196,7 @@ def object_lost(world: HandWorld, trace: Trace, reference_m: float, tolerance_m:
     return abs(offset - reference_m) > tolerance_m
 
 
-def roll_out(world: Any, plan: ActionPlan, on_tick: TickCallback | None = None) -> Trace:
+def roll_out(world: TrialWorld, plan: ActionPlan, on_tick: TickCallback | None = None) -> Trace:
     """Step the plan with the floating gripper, recording a :class:`Trace` after every tick.
 
     Contents are inserted at ``contents_on`` and removed at ``contents_off`` (no-ops where the
@@ -207,7 +204,6 @@ def roll_out(world: Any, plan: ActionPlan, on_tick: TickCallback | None = None) 
     decided: the object left the hand before ``hold_until``, or ``plan.decided`` says so.
     """
     schedule, marks = plan.schedule, plan.marks
-    world.last_schedule = schedule  # kept for benchmarks that replay it with bare mj_step
     mount, fingers = schedule.arrays()
     steps = world.config.trial.control_period_steps
     fast = world.config.fidelity == "fast"
@@ -227,7 +223,7 @@ def roll_out(world: Any, plan: ActionPlan, on_tick: TickCallback | None = None) 
         d.ctrl[world.mount_actuators] = mount[tick]
         d.ctrl[world.finger_actuators] = fingers[tick]
         mujoco.mj_step(m, d, nstep=steps)
-        world.rollout_steps += steps
+        trace.steps += steps
         trace.record(world)
         if on_tick is not None:
             on_tick(world)
@@ -241,12 +237,13 @@ def roll_out(world: Any, plan: ActionPlan, on_tick: TickCallback | None = None) 
     return trace
 
 
-def withdraw(schedule: Schedule, lift: LiftResult, distance_m: float, speed_m_s: float) -> None:
+def withdraw(
+    schedule: Schedule, lift: LiftResult, distance_m: float, speed_m_s: float, minimum_s: float
+) -> None:
     """Append a straight move of the open hand back along its approach axis (the way it came)."""
-    assert lift.grasp_world is not None
     back = np.zeros(6)
     back[:3] = -distance_m * lift.grasp_world[:3, 2]
-    schedule.move(back, travel_time(distance_m, speed_m_s))
+    schedule.move(back, travel_time(distance_m, speed_m_s, minimum_s))
 
 
 def lowest_point_height(world: HandWorld) -> float:

@@ -16,13 +16,13 @@ hand moved the object more than ``serve_max_drag_m``), ``ok``.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
-from graspsim.assets.gripper import OPEN_CTRL
 from graspsim.sim.actions.base import (
     Action,
     ActionPlan,
-    ActionResult,
     HandWorld,
     Trace,
     begin_schedule,
@@ -31,8 +31,16 @@ from graspsim.sim.actions.base import (
     travel_time,
     withdraw,
 )
-from graspsim.sim.judge import Verdict
-from graspsim.sim.trial import LiftResult
+from graspsim.sim.results import ActionResult, LiftResult, Metrics, Verdict
+
+
+@dataclass
+class ServeMetrics(Metrics):
+    particles: int  # simulated in the carry
+    particles_spilled: int  # left the object before the release (not counting the lift's)
+    target_error_m: float  # horizontal distance from the spot at the end
+    tilt_deg: float  # from upright at the end
+    drag_m: float  # how far the withdrawing hand moved it
 
 
 def plan_serve(world: HandWorld, lift: LiftResult) -> ActionPlan:
@@ -49,14 +57,21 @@ def plan_serve(world: HandWorld, lift: LiftResult) -> ActionPlan:
     # Spills come from the carry's accelerations; where the fidelity keeps contents apart
     # (fast), they ride along no further (docs/benchmarks.md: how often labels still agree).
     plan.mark("contents_off")
-    descend = lowest_point_height(world) + settings.serve_rise_m - 0.001
-    schedule.move(np.array([0, 0, -descend, 0, 0, 0]), travel_time(descend, 0.2))
+    descend = lowest_point_height(world) + settings.serve_rise_m - settings.serve_set_down_gap_m
+    down = travel_time(descend, settings.set_down_speed_m_s, settings.min_move_s)
+    schedule.move(np.array([0, 0, -descend, 0, 0, 0]), down)
     schedule.hold(settings.settle_s)
     plan.mark("release")
     plan.mark("hold_until")
-    schedule.hold(0.4, fingers=OPEN_CTRL)
+    schedule.hold(settings.serve_release_s, fingers=world.gripper.open_ctrl)
     plan.mark("withdraw")
-    withdraw(schedule, lift, settings.withdraw_distance_m, 0.2)
+    withdraw(
+        schedule,
+        lift,
+        settings.withdraw_distance_m,
+        settings.serve_withdraw_speed_m_s,
+        settings.min_move_s,
+    )
     schedule.hold(settings.settle_s)
     return plan
 
@@ -75,20 +90,20 @@ def judge_serve(trace: Trace, plan: ActionPlan, world: HandWorld) -> ActionResul
         int(np.max(trace.particles_out[:release])) - trace.out_at_start if trace.n_particles else 0
     )
     drag = float(np.linalg.norm(objects[-1] - objects[trace.at(withdraw_start - 1)]))
-    metrics = {
-        "particles": trace.n_particles,
-        "particles_spilled": spilled,
-        "target_error_m": rounded(float(np.linalg.norm(objects[-1][:2] - plan.info["target_xy"]))),
-        "tilt_deg": rounded(float(trace.tilt_deg()[-1]), 2),
-        "drag_m": rounded(drag),
-    }
+    metrics = ServeMetrics(
+        particles=trace.n_particles,
+        particles_spilled=spilled,
+        target_error_m=rounded(float(np.linalg.norm(objects[-1][:2] - plan.info["target_xy"]))),
+        tilt_deg=rounded(float(trace.tilt_deg()[-1]), 2),
+        drag_m=rounded(drag),
+    )
     if not trace.held[trace.at(release - 1)]:
         return ActionResult(Verdict(False, "dropped"), metrics)
     if spilled > settings.serve_max_spilled:
         return ActionResult(Verdict(False, "spilled"), metrics)
-    if metrics["tilt_deg"] > settings.serve_max_tilt_deg:
+    if metrics.tilt_deg > settings.serve_max_tilt_deg:
         return ActionResult(Verdict(False, "toppled"), metrics)
-    if metrics["target_error_m"] > settings.serve_max_target_error_m:
+    if metrics.target_error_m > settings.serve_max_target_error_m:
         return ActionResult(Verdict(False, "missed_target"), metrics)
     if drag > settings.serve_max_drag_m:
         return ActionResult(Verdict(False, "dragged"), metrics)

@@ -24,12 +24,13 @@ the bin), ``ok``.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from graspsim.sim.actions.base import (
     Action,
     ActionPlan,
-    ActionResult,
     HandWorld,
     Trace,
     begin_schedule,
@@ -38,14 +39,22 @@ from graspsim.sim.actions.base import (
     rounded,
     travel_time,
 )
-from graspsim.sim.judge import Verdict
-from graspsim.sim.trial import LiftResult
+from graspsim.sim.results import ActionResult, LiftResult, Metrics, Verdict
 
 AWAY_FROM_ROBOT = np.array([1.0, 0.0, 0.0])
 
 
+@dataclass
+class SlideMetrics(Metrics):
+    direction: tuple[float, float, float]  # of the hand's slide, world (unit)
+    object_travel_m: float  # horizontal, from where the slide began
+    tracking_error_m: float  # most horizontal lag of the object behind the hand
+    tilt_deg: float  # most turn from how it stood when the slide began
+    table_contact_fraction: float  # of the sliding ticks with its lowest point on the table
+    gripper_table_contacts: int
+
+
 def slide_direction(lift: LiftResult, sign: float, min_norm: float) -> np.ndarray:
-    assert lift.grasp_world is not None
     return sign * horizontal_direction(lift.grasp_world[:3, 2], AWAY_FROM_ROBOT, min_norm)
 
 
@@ -58,7 +67,8 @@ def plan_slide(world: HandWorld, lift: LiftResult, sign: float) -> ActionPlan:
     direction = slide_direction(lift, sign, min_norm)
     plan.info["direction"] = direction
     descend = lowest_point_height(world) + settings.slide_press_m
-    schedule.move(np.array([0, 0, -descend, 0, 0, 0]), travel_time(descend, 0.2))
+    down = travel_time(descend, settings.set_down_speed_m_s, settings.min_move_s)
+    schedule.move(np.array([0, 0, -descend, 0, 0, 0]), down)
     schedule.hold(settings.settle_s)
     plan.mark("slide")
     move = np.zeros(6)
@@ -77,25 +87,26 @@ def judge_slide(trace: Trace, plan: ActionPlan, world: HandWorld) -> ActionResul
     on_table = np.asarray(trace.object_on_table)[first:]
     ups = np.asarray(trace.object_up)[first:]
     table_hits = int(np.max(trace.gripper_table))
-    metrics = {
-        "direction": [rounded(v, 4) for v in plan.info["direction"]],
-        "object_travel_m": rounded(float(np.linalg.norm((objects[-1] - objects[0])[:2]))),
-        "tracking_error_m": rounded(float(error.max())),
-        "tilt_deg": rounded(float(np.degrees(np.arccos(np.clip(ups @ ups[0], -1, 1))).max()), 2),
-        "table_contact_fraction": rounded(float(on_table.mean()), 3),
-        "gripper_table_contacts": table_hits,
-    }
+    direction = plan.info["direction"]
+    metrics = SlideMetrics(
+        direction=(rounded(direction[0], 4), rounded(direction[1], 4), rounded(direction[2], 4)),
+        object_travel_m=rounded(float(np.linalg.norm((objects[-1] - objects[0])[:2]))),
+        tracking_error_m=rounded(float(error.max())),
+        tilt_deg=rounded(float(np.degrees(np.arccos(np.clip(ups @ ups[0], -1, 1))).max()), 2),
+        table_contact_fraction=rounded(float(on_table.mean()), 3),
+        gripper_table_contacts=table_hits,
+    )
     if not trace.held[-1]:
         return ActionResult(Verdict(False, "dropped"), metrics)
     if table_hits > 0:
         return ActionResult(Verdict(False, "collision"), metrics)
-    if metrics["tracking_error_m"] > settings.max_tracking_error_m:
+    if metrics.tracking_error_m > settings.max_tracking_error_m:
         return ActionResult(Verdict(False, "slipped"), metrics)
-    if metrics["tilt_deg"] > settings.max_tilt_deg:
+    if metrics.tilt_deg > settings.max_tilt_deg:
         return ActionResult(Verdict(False, "toppled"), metrics)
-    if metrics["table_contact_fraction"] < settings.min_table_contact_fraction:
+    if metrics.table_contact_fraction < settings.min_table_contact_fraction:
         return ActionResult(Verdict(False, "lifted_off"), metrics)
-    if metrics["object_travel_m"] < settings.min_travel_fraction * settings.slide_distance_m:
+    if metrics.object_travel_m < settings.min_travel_fraction * settings.slide_distance_m:
         return ActionResult(Verdict(False, "collision"), metrics)  # something stopped the hand
     return ActionResult(Verdict(True, "ok"), metrics)
 

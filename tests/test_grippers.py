@@ -1,4 +1,4 @@
-"""The TIAGo gripper models: compile, measured figures, grasp trials of the floating gripper."""
+"""Gripper specs: the TIAGo hand compiles, measures as its spec says, and floats in grasp trials."""
 
 from __future__ import annotations
 
@@ -7,8 +7,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from graspsim.assets import gripper
+from graspsim.assets.grippers import PREFIX, TIAGO, floating, get_gripper
+from graspsim.assets.grippers.measure import measure_gripper, pad_gap
+from graspsim.assets.mjcf_compile import actuator_ids, compile_mjcf
 from graspsim.config import PhysicsConfig
+from graspsim.errors import InputError
 
 CYLINDER_RADIUS = 0.033
 CYLINDER_HALF_HEIGHT = 0.061
@@ -32,7 +35,7 @@ def _grasp_pose(approach: np.ndarray, closing: np.ndarray, position: np.ndarray)
 
 def _cylinder_scene(physics: PhysicsConfig) -> mujoco.MjModel:
     """Floating gripper, a floor, and a free 66 mm cylinder standing at the origin."""
-    root = gripper.floating_gripper_mjcf(physics)
+    root = floating.floating_gripper_mjcf(TIAGO, physics)
     root.worldbody.add("geom", name="floor", type="plane", size=[1, 1, 0.1])
     body = root.worldbody.add("body", name="cylinder", pos=[0, 0, CYLINDER_HALF_HEIGHT])
     body.add("freejoint")
@@ -46,7 +49,7 @@ def _cylinder_scene(physics: PhysicsConfig) -> mujoco.MjModel:
         solref=list(physics.solref),
         solimp=list(physics.solimp),
     )
-    return gripper.compile_mjcf(root)
+    return compile_mjcf(root)
 
 
 def _close_and_lift(model: mujoco.MjModel, pose7: np.ndarray) -> tuple[float, float, float]:
@@ -55,18 +58,18 @@ def _close_and_lift(model: mujoco.MjModel, pose7: np.ndarray) -> tuple[float, fl
     Returns (slip of the cylinder in the grasp frame, cylinder rise, grasp site rise), metres.
     """
     data = mujoco.MjData(model)
-    gripper.set_floating_gripper_pose(model, pose7)
+    floating.set_floating_gripper_pose(model, pose7)
     mujoco.mj_resetData(model, data)
-    fingers = gripper.actuator_ids(model, gripper.FINGER_ACTUATORS, gripper.PREFIX)
-    for name in gripper.FINGER_JOINTS:
-        joint = _id(model, mujoco.mjtObj.mjOBJ_JOINT, gripper.PREFIX + name)
-        data.qpos[model.jnt_qposadr[joint]] = gripper.OPEN_CTRL
-    data.ctrl[fingers] = gripper.OPEN_CTRL
+    fingers = actuator_ids(model, TIAGO.finger_actuators, PREFIX)
+    for name in TIAGO.finger_joints:
+        joint = _id(model, mujoco.mjtObj.mjOBJ_JOINT, PREFIX + name)
+        data.qpos[model.jnt_qposadr[joint]] = TIAGO.open_ctrl
+    data.ctrl[fingers] = TIAGO.open_ctrl
     mujoco.mj_step(model, data, nstep=100)
-    data.ctrl[fingers] = gripper.CLOSED_CTRL
+    data.ctrl[fingers] = TIAGO.closed_ctrl
     mujoco.mj_step(model, data, nstep=300)
 
-    site = _id(model, mujoco.mjtObj.mjOBJ_SITE, gripper.PREFIX + gripper.GRASP_SITE)
+    site = _id(model, mujoco.mjtObj.mjOBJ_SITE, PREFIX + TIAGO.grasp_site)
     body = _id(model, mujoco.mjtObj.mjOBJ_BODY, "cylinder")
 
     def in_grasp_frame() -> np.ndarray:
@@ -74,7 +77,7 @@ def _close_and_lift(model: mujoco.MjModel, pose7: np.ndarray) -> tuple[float, fl
         return rotation.T @ (data.xpos[body] - data.site_xpos[site])
 
     held_at, body_z, site_z = in_grasp_frame(), data.xpos[body][2], data.site_xpos[site][2]
-    tz = gripper.actuator_ids(model, ("tz",))[0]
+    tz = actuator_ids(model, ("tz",))[0]
     steps = 250
     for step in range(steps):
         data.ctrl[tz] = 0.1 * (step + 1) / steps
@@ -87,7 +90,7 @@ def _close_and_lift(model: mujoco.MjModel, pose7: np.ndarray) -> tuple[float, fl
 
 @pytest.fixture(scope="module")
 def measured() -> dict:
-    return gripper.measure_gripper()
+    return measure_gripper(TIAGO)
 
 
 @pytest.fixture(scope="module")
@@ -96,34 +99,51 @@ def cylinder_scene() -> mujoco.MjModel:
 
 
 def test_models_compile_with_named_parts() -> None:
-    fixed = gripper.compile_mjcf(gripper.gripper_mjcf())
+    fixed = compile_mjcf(TIAGO.mjcf())
     assert fixed.nu == 2 and fixed.nq == 2
     for name in ("left_pad", "right_pad"):
         _id(fixed, mujoco.mjtObj.mjOBJ_GEOM, name)
     _id(fixed, mujoco.mjtObj.mjOBJ_SITE, "grasp")
-    floating = gripper.compile_mjcf(gripper.floating_gripper_mjcf())
-    names = [mujoco.mj_id2name(floating, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(8)]
-    assert names[:6] == list(gripper.MOUNT_JOINTS)
+    hand = compile_mjcf(floating.floating_gripper_mjcf(TIAGO))
+    names = [mujoco.mj_id2name(hand, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(8)]
+    assert names[:6] == list(floating.MOUNT_JOINTS)
     assert sorted(names[6:]) == ["gripper/left_finger", "gripper/right_finger"]
-    assert floating.nq == 8
+    assert hand.nq == 8
     # Collision is primitives only; meshes never collide.
-    for geom in range(floating.ngeom):
-        if floating.geom_type[geom] == mujoco.mjtGeom.mjGEOM_MESH:
-            assert floating.geom_contype[geom] == 0 and floating.geom_conaffinity[geom] == 0
+    for geom in range(hand.ngeom):
+        if hand.geom_type[geom] == mujoco.mjtGeom.mjGEOM_MESH:
+            assert hand.geom_contype[geom] == 0 and hand.geom_conaffinity[geom] == 0
 
 
-def test_measured_max_opening(measured: dict) -> None:
-    assert 0.085 <= measured["max_opening_m"] <= 0.095
+def test_the_spec_is_what_simulation_measures(measured: dict) -> None:
+    """The figures sampling, features and planning read are the compiled model's."""
+    assert measured["max_opening_m"] == pytest.approx(TIAGO.max_opening_m, abs=1e-3)
+    assert measured["finger_force_n"] == pytest.approx(TIAGO.finger_force_n, abs=0.5)
+    np.testing.assert_allclose(measured["pad_size_m"], TIAGO.pad_size_m, atol=1e-9)
 
 
-def test_measured_finger_force(measured: dict) -> None:
-    assert 14.0 <= measured["finger_force_n"] <= 16.5
+def test_a_gripper_is_named_from_the_built_ins() -> None:
+    assert get_gripper("tiago") is TIAGO
+    with pytest.raises(InputError, match="tiago"):
+        get_gripper("robotiq_3f")
+
+
+def test_the_palm_lies_where_the_spec_says() -> None:
+    """``palm_behind_grasp_m`` (the pour's aim reads it) is the palm collider's distance."""
+    model = compile_mjcf(TIAGO.mjcf())
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    site = _id(model, mujoco.mjtObj.mjOBJ_SITE, TIAGO.grasp_site)
+    palm = _id(model, mujoco.mjtObj.mjOBJ_GEOM, "palm")
+    offset = data.geom_xpos[palm] - data.site_xpos[site]
+    approach = data.site_xmat[site].reshape(3, 3)[:, 2]
+    assert -float(offset @ approach) == pytest.approx(TIAGO.palm_behind_grasp_m, abs=1e-9)
 
 
 @pytest.mark.parametrize("width_m", [0.004, 0.04])
 def test_fingers_squeeze_at_the_effort_limit_whatever_the_width(width_m: float) -> None:
     """Thin parts (a handle) get the same 16 N as wide ones: the servo saturates."""
-    force = gripper.measure_gripper(block_width_m=width_m)["finger_force_n"]
+    force = measure_gripper(TIAGO, block_width_m=width_m)["finger_force_n"]
     assert force == pytest.approx(16.0, abs=0.5)
 
 
@@ -132,11 +152,11 @@ def test_pad_size(measured: dict) -> None:
 
 
 def test_grasp_site_is_midway_between_pads() -> None:
-    model = gripper.compile_mjcf(gripper.gripper_mjcf())
+    model = compile_mjcf(TIAGO.mjcf())
     data = mujoco.MjData(model)
     data.qpos[:] = 0.03
     mujoco.mj_forward(model, data)
-    left, right = (_id(model, mujoco.mjtObj.mjOBJ_GEOM, p) for p in gripper.PADS)
+    left, right = (_id(model, mujoco.mjtObj.mjOBJ_GEOM, p) for p in TIAGO.pads)
     site = _id(model, mujoco.mjtObj.mjOBJ_SITE, "grasp")
     midway = (data.geom_xpos[left] + data.geom_xpos[right]) / 2
     np.testing.assert_allclose(data.site_xpos[site], midway, atol=1e-12)
@@ -146,7 +166,7 @@ def test_grasp_site_is_midway_between_pads() -> None:
     # Approach points from the palm out along the fingers.
     palm = _id(model, mujoco.mjtObj.mjOBJ_GEOM, "palm")
     assert np.dot(axes[:, 2], data.site_xpos[site] - data.geom_xpos[palm]) > 0.1
-    assert gripper.pad_gap(model, data) == pytest.approx(0.06, abs=1e-9)
+    assert pad_gap(model, data, TIAGO) == pytest.approx(0.06, abs=1e-9)
 
 
 @pytest.mark.parametrize(
@@ -180,7 +200,7 @@ def test_hold_is_by_friction() -> None:
 
 def test_physics_config_reaches_the_pads() -> None:
     physics = PhysicsConfig(friction=(0.5, 0.02, 0.0002), solref=(0.01, 1.0))
-    model = gripper.compile_mjcf(gripper.floating_gripper_mjcf(physics))
+    model = compile_mjcf(floating.floating_gripper_mjcf(TIAGO, physics))
     pad = _id(model, mujoco.mjtObj.mjOBJ_GEOM, "gripper/left_pad")
     np.testing.assert_allclose(model.geom_friction[pad], physics.friction)
     np.testing.assert_allclose(model.geom_solref[pad], physics.solref)
@@ -199,14 +219,14 @@ def test_closing_beside_cylinder_lifts_nothing(cylinder_scene: mujoco.MjModel) -
 
 
 def test_set_pose_and_joint_offsets_are_in_world_axes() -> None:
-    model = gripper.compile_mjcf(gripper.floating_gripper_mjcf())
+    model = compile_mjcf(floating.floating_gripper_mjcf(TIAGO))
     data = mujoco.MjData(model)
     site = _id(model, mujoco.mjtObj.mjOBJ_SITE, "gripper/grasp")
-    tx = gripper.actuator_ids(model, ("tx",))[0]
+    tx = actuator_ids(model, ("tx",))[0]
     rng = np.random.default_rng(7)
     for quat in Rotation.random(4, random_state=11).as_quat():
         position = rng.uniform(-0.5, 0.5, 3)
-        gripper.set_floating_gripper_pose(model, np.concatenate([position, quat]))
+        floating.set_floating_gripper_pose(model, np.concatenate([position, quat]))
         mujoco.mj_resetData(model, data)
         mujoco.mj_forward(model, data)
         np.testing.assert_allclose(data.site_xpos[site], position, atol=1e-12)
@@ -219,12 +239,12 @@ def test_set_pose_and_joint_offsets_are_in_world_axes() -> None:
 
 
 def test_hinges_turn_about_the_grasp_point() -> None:
-    model = gripper.compile_mjcf(gripper.floating_gripper_mjcf())
+    model = compile_mjcf(floating.floating_gripper_mjcf(TIAGO))
     data = mujoco.MjData(model)
     quat = Rotation.from_euler("xyz", [0.4, -1.0, 2.0]).as_quat()
-    gripper.set_floating_gripper_pose(model, np.concatenate([[0.1, 0.2, 0.3], quat]))
+    floating.set_floating_gripper_pose(model, np.concatenate([[0.1, 0.2, 0.3], quat]))
     hinges = [
-        model.jnt_qposadr[_id(model, mujoco.mjtObj.mjOBJ_JOINT, n)] for n in gripper.MOUNT_HINGES
+        model.jnt_qposadr[_id(model, mujoco.mjtObj.mjOBJ_JOINT, n)] for n in floating.MOUNT_HINGES
     ]
     data.qpos[hinges] = [0.3, -0.5, 0.7]
     mujoco.mj_kinematics(model, data)
