@@ -24,7 +24,8 @@ Criteria, in order:
   opening's normal, from the rim plane up to ``clearance_height_m``. Geometry beside the outer
   wall, at any height, does not block. Particles alone do not show this: a hand across a can's
   lid still lets them out past the pads. It is a property of the grasp, decided before the
-  motion, so it comes before what the motion shows;
+  motion, so it comes before what the motion shows (``opening_intrusion_m``: how deep the
+  deepest gripper point lies inside that cylinder, >= 0 exactly when blocked);
 - ``dropped``: at the end the pads no longer both hold the object (``drop_tilt_deg``: the tilt
   from which on they never held it again);
 - ``missed_target``: fewer than ``pour_min_fraction`` of the particles landed in the glass;
@@ -92,8 +93,9 @@ def gripper_points_object_frame(world: HandWorld, per_axis: int = 5) -> np.ndarr
     return stacked @ world_to_object[:3, :3].T + world_to_object[:3, 3]
 
 
-def blocks_opening(world: HandWorld, inset_m: float, height_m: float) -> bool:
-    """Does gripper geometry lie over the open mouth (object frame; see the module docstring)?"""
+def _mouth_coordinates(world: HandWorld, inset_m: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Gripper points in the mouth's cylinder coordinates: (along the normal from the rim
+    plane, radial distance from the axis, the cylinder's radius)."""
     opening = world.record.opening
     assert opening is not None
     points = gripper_points_object_frame(world)
@@ -101,9 +103,24 @@ def blocks_opening(world: HandWorld, inset_m: float, height_m: float) -> bool:
     relative = points - np.asarray(opening.center_m)
     along = relative @ axis
     radial = np.linalg.norm(relative - np.outer(along, axis), axis=1)
-    radius = max(opening.inner_radius_m - inset_m, 0.0)
+    return along, radial, max(opening.inner_radius_m - inset_m, 0.0)
+
+
+def blocks_opening(world: HandWorld, inset_m: float, height_m: float) -> bool:
+    """Does gripper geometry lie over the open mouth (object frame; see the module docstring)?"""
+    along, radial, radius = _mouth_coordinates(world, inset_m)
     inside = (along >= -1e-3) & (along <= height_m) & (radial <= radius)
     return bool(inside.any())
+
+
+def opening_intrusion(world: HandWorld, inset_m: float, height_m: float) -> float:
+    """How deep the deepest gripper point lies inside the mouth's cylinder (m, signed): over the
+    points, the largest ``min(radius - radial, along + 1 mm, height - along)``. It is >= 0
+    exactly when :func:`blocks_opening`; below 0 it is how far the nearest point stays out.
+    Recorded so that a ``blocked_opening`` label shows by how much it was decided."""
+    along, radial, radius = _mouth_coordinates(world, inset_m)
+    depth = np.minimum(np.minimum(radius - radial, along + 1e-3), height_m - along)
+    return float(depth.max())
 
 
 def particles_in_glass(positions: np.ndarray) -> np.ndarray:
@@ -170,6 +187,9 @@ def plan_pour(world: HandWorld, lift: LiftResult, mirrored: bool = False) -> Act
     plan = ActionPlan(begin_schedule(world, lift))
     schedule = plan.schedule
     plan.info["blocked"] = blocks_opening(
+        world, settings.mouth_inset_m, settings.clearance_height_m
+    )
+    plan.info["intrusion"] = opening_intrusion(
         world, settings.mouth_inset_m, settings.clearance_height_m
     )
     grasp = world.data.site_xpos[world.grasp_site].copy()
@@ -254,6 +274,7 @@ def judge_pour(trace: Trace, plan: ActionPlan, world: HandWorld) -> ActionResult
         "particles_spilled": int(trace.particles_out[-1]) - poured,
         "poured_fraction": rounded(fraction, 3),
         "blocked_opening": bool(plan.info["blocked"]),
+        "opening_intrusion_m": rounded(plan.info["intrusion"], 5),
         "mirrored": bool(plan.info["mirrored"]),
         "held": bool(held[-1]),
         # the tilt from which on the pads never again both held it (NaN: still held at the end)
@@ -276,10 +297,14 @@ def run_pour(
         return ActionResult(Verdict(False, "no_opening"), {})
     if world.config.fidelity == "fast":
         restore_lifted(world, lift)
-        if blocks_opening(world, world.config.actions.mouth_inset_m,
-                          world.config.actions.clearance_height_m):  # fmt: skip
+        settings = world.config.actions
+        if blocks_opening(world, settings.mouth_inset_m, settings.clearance_height_m):
             # Decided by the grasp before any motion: nothing to simulate.
-            metrics = {"blocked_opening": True, "mirrored": False, "simulated": False}
+            intrusion = opening_intrusion(
+                world, settings.mouth_inset_m, settings.clearance_height_m
+            )
+            metrics = {"blocked_opening": True, "opening_intrusion_m": rounded(intrusion, 5),
+                       "mirrored": False, "simulated": False}  # fmt: skip
             return ActionResult(Verdict(False, "blocked_opening"), metrics)
     result = rollout_and_judge(plan_pour, judge_pour, world, lift, on_tick)
     if result.verdict.reason != "missed_target":
