@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from collections import Counter
 
 import numpy as np
 import pytest
@@ -13,7 +12,7 @@ from graspsim.cli import main
 from graspsim.frames import pose7_to_matrix
 from graspsim.sampling import sample_grasps
 from graspsim.scene.hand_world import TrialWorld
-from graspsim.sim.batch import lift_many
+from graspsim.sim.trial import run_lift
 
 
 @pytest.fixture(scope="module")
@@ -63,21 +62,21 @@ def test_antipodal_grasps_hold_far_more_often_than_uniform_ones(can):
     antipodal = sample_grasps(record, 24, seed=0, world=world)
     uniform = sample_grasps(record, 24, seed=0, sampler="uniform", world=world)
     held = {
-        name: Counter(r["valid"] for r in lift_many(record.name, grasps.poses))[True]
+        name: sum(run_lift(world, pose).verdict.valid for pose in grasps.poses)
         for name, grasps in [("antipodal", antipodal), ("uniform", uniform)]
     }
     assert held["antipodal"] >= 0.8 * 24
     assert held["antipodal"] >= 2 * held["uniform"]
 
 
-def test_pooled_and_batched_trials_match_serial_bit_for_bit(can):
+def test_a_lift_does_not_depend_on_the_lifts_before_it(can):
+    """One world serves every grasp (datasets rely on it; ``generate`` with 1 and 2 workers is
+    compared in tests/test_generate.py)."""
     record, world = can
     poses = sample_grasps(record, 6, seed=11, sampler="uniform", world=world).poses
-    serial = lift_many(record.name, poses)
-    pooled = lift_many(record.name, poses, workers=2)
-    alone = lift_many(record.name, poses[-1:])
-    assert json.dumps(serial, sort_keys=True) == json.dumps(pooled, sort_keys=True)
-    assert json.dumps(serial[-1], sort_keys=True) == json.dumps(alone[0], sort_keys=True)
+    serial = [run_lift(world, pose).to_dict() for pose in poses]
+    alone = run_lift(TrialWorld.build(record), poses[-1]).to_dict()
+    assert json.dumps(serial[-1], sort_keys=True) == json.dumps(alone, sort_keys=True)
 
 
 def test_sample_cli_json(capsys, tmp_path):

@@ -14,6 +14,7 @@ spec by :func:`build_builtin`; user objects live under ``$GRASPSIM_HOME/objects`
 from __future__ import annotations
 
 import difflib
+import hashlib
 import json
 import re
 import shutil
@@ -84,6 +85,20 @@ class ObjectRecord:
     @property
     def is_container(self) -> bool:
         return self.opening is not None
+
+    @cached_property
+    def content_sha256(self) -> str:
+        """sha256 of the files that decide the physics: the record, the mesh and the hulls."""
+        digest = hashlib.sha256()
+        for path in (self.folder / "object.json", self.mesh_path, self.hulls_path):
+            digest.update(path.read_bytes())
+        return digest.hexdigest()
+
+    def require_opening(self) -> Opening:
+        """The opening; :class:`InputError` for an object without one (nothing to pour from)."""
+        if self.opening is None:
+            raise InputError(f"object {self.name!r} has no opening")
+        return self.opening
 
     def to_row(self) -> dict[str, Any]:
         """The row of ``graspsim objects list --json``."""

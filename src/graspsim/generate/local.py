@@ -19,18 +19,29 @@ from pathlib import Path
 from graspsim.assets.objects import ObjectRecord
 from graspsim.dataset.writer import UnitResult
 from graspsim.generate.plan import Unit
-from graspsim.generate.worker import JobContext, label_unit
-
-_CONTEXT: JobContext | None = None
-_FOLDERS: dict[str, tuple[str, str]] = {}
-_RECORDS: dict[str, ObjectRecord] = {}
+from graspsim.generate.worker import JobContext, WorldCache, label_unit
 
 
-def _record(name: str) -> ObjectRecord:
-    if name not in _RECORDS:
-        folder, source = _FOLDERS[name]
-        _RECORDS[name] = ObjectRecord.from_folder(Path(folder), source)
-    return _RECORDS[name]
+class _PoolWorker:
+    """What a pool process keeps between units: the job, its objects, its compiled worlds."""
+
+    def __init__(self, context: JobContext, folders: Mapping[str, tuple[str, str]]) -> None:
+        self.context = context
+        self.folders = dict(folders)  # name -> (folder, source): records load lazily
+        self.records: dict[str, ObjectRecord] = {}
+        self.worlds = WorldCache()
+
+    def run(self, unit: Unit) -> UnitResult:
+        name = unit.object_name
+        if name not in self.records:
+            folder, source = self.folders[name]
+            self.records[name] = ObjectRecord.from_folder(Path(folder), source)
+        return label_unit(unit, self.records[name], self.context, self.worlds)
+
+
+# The one per-process state of a pool worker, set by the pool's initializer (a process pool
+# hands its tasks nothing else).
+_WORKER: _PoolWorker | None = None
 
 
 def _exit_with_parent(parent: int) -> None:
@@ -45,15 +56,15 @@ def _exit_with_parent(parent: int) -> None:
 
 
 def _init_worker(context: JobContext, folders: dict[str, tuple[str, str]], parent: int) -> None:
-    global _CONTEXT
-    _CONTEXT = context
-    _FOLDERS.update(folders)
+    global _WORKER
+    _WORKER = _PoolWorker(context, folders)
     _exit_with_parent(parent)
 
 
 def _run_unit(unit: Unit) -> UnitResult:
-    assert _CONTEXT is not None
-    return label_unit(unit, _record(unit.object_name), _CONTEXT)
+    if _WORKER is None:
+        raise RuntimeError("a pool task ran before its worker was initialised")
+    return _WORKER.run(unit)
 
 
 def run_local(
@@ -65,8 +76,9 @@ def run_local(
 ) -> None:
     """Label ``units`` on ``workers`` processes; ``on_result`` receives each, in any order."""
     if workers <= 1 or len(units) <= 1:
+        worlds = WorldCache()
         for unit in units:
-            on_result(label_unit(unit, records[unit.object_name], context))
+            on_result(label_unit(unit, records[unit.object_name], context, worlds))
         return
     folders = {name: (str(r.folder), r.source) for name, r in records.items()}
     workers = min(workers, len(units))

@@ -17,10 +17,12 @@ from graspsim.dataset.objects import StoredObject
 from graspsim.dataset.writer import UnitResult
 from graspsim.errors import InputError
 from graspsim.generate.plan import Unit
-from graspsim.generate.worker import JobContext, label_unit
+from graspsim.generate.worker import JobContext, WorldCache, label_unit
 
 HINT = "the ray backend needs Ray: pip install 'graspsim[ray]'"
+# What a Ray worker process keeps between tasks: objects by content, and compiled worlds.
 _RECORDS: dict[str, ObjectRecord] = {}
+_WORLDS = WorldCache()
 
 
 def require_ray():
@@ -36,7 +38,7 @@ def _ray_unit(unit: Unit, context: JobContext, stored: StoredObject) -> UnitResu
     key = stored.content_sha256
     if key not in _RECORDS:
         _RECORDS[key] = stored.materialize()
-    return label_unit(unit, _RECORDS[key], context)
+    return label_unit(unit, _RECORDS[key], context, _WORLDS)
 
 
 def run_ray(

@@ -17,9 +17,6 @@ from graspsim.dataset.writer import UnitResult
 from graspsim.generate.plan import Unit, unit_seed
 from graspsim.scene.hand_world import TrialWorld
 
-MAX_WORLDS = 4  # compiled worlds kept per process (units come object by object)
-_WORLDS: OrderedDict[tuple[str, str], TrialWorld] = OrderedDict()
-
 
 @dataclass(frozen=True)
 class JobContext:
@@ -34,19 +31,29 @@ class JobContext:
         return json.dumps(self.config, sort_keys=True)
 
 
-def world_for(record: ObjectRecord, context: JobContext) -> TrialWorld:
-    """The trial world of ``record`` under the job's config, compiled once per process and
-    reused for every grasp: a label is a function of the grasp alone, whichever grasps the
-    world simulated before (tests/test_fidelity.py checks it)."""
-    key = (str(record.folder), context.config_key)
-    if key in _WORLDS:
-        _WORLDS.move_to_end(key)
-        return _WORLDS[key]
-    world = TrialWorld.build(record, Config.from_dict(context.config))
-    _WORLDS[key] = world
-    while len(_WORLDS) > MAX_WORLDS:
-        _WORLDS.popitem(last=False)
-    return world
+class WorldCache:
+    """The compiled trial worlds of one process, the most recently used kept.
+
+    Keyed by the object's content (record, mesh and hulls) and the job's config, never by a
+    folder path: an object re-imported under the same name gets a world of its own. A label is
+    a function of the grasp alone, whichever grasps a world simulated before
+    (tests/test_fidelity.py checks it), so reusing a world never changes a label.
+    """
+
+    def __init__(self, size: int = 4) -> None:
+        self.size = size  # units come object by object: a few worlds suffice
+        self._worlds: OrderedDict[tuple[str, str], TrialWorld] = OrderedDict()
+
+    def world_for(self, record: ObjectRecord, context: JobContext) -> TrialWorld:
+        key = (record.content_sha256, context.config_key)
+        if key in self._worlds:
+            self._worlds.move_to_end(key)
+            return self._worlds[key]
+        world = TrialWorld.build(record, Config.from_dict(context.config))
+        self._worlds[key] = world
+        while len(self._worlds) > self.size:
+            self._worlds.popitem(last=False)
+        return world
 
 
 def unit_grasps(
@@ -76,11 +83,13 @@ def unit_grasps(
     return poses[found], widths[found], samplers
 
 
-def label_unit(unit: Unit, record: ObjectRecord, context: JobContext) -> UnitResult:
-    """The unit's grasps, labelled for lift and the job's actions."""
+def label_unit(
+    unit: Unit, record: ObjectRecord, context: JobContext, worlds: WorldCache
+) -> UnitResult:
+    """The unit's grasps, labelled for lift and the job's actions (in a world of ``worlds``)."""
     from graspsim.sim.label import label_in_world
 
-    world = world_for(record, context)
+    world = worlds.world_for(record, context)
     poses, widths, samplers = unit_grasps(unit, world, context.seed)
     # Typed results become the file's columns here, once (JSON-ready dicts, then columns).
     outcomes = [label_in_world(world, pose, context.actions).to_dict() for pose in poses]
