@@ -112,3 +112,20 @@ def test_ik_reports_unreachable_goals_and_collisions(ik):
     assert ik.solve(reachable, READY, rng).starts == 1
     with pytest.raises(ArmCollision):
         ik.solve(reachable, READY, rng, accept=lambda q: False)
+
+
+def test_a_start_the_qp_cannot_step_from_is_a_failed_start(ik, monkeypatch):
+    """daqp finding the limits infeasible ends that start, not the search (issue 9)."""
+    import mink
+
+    goal = ik.pose(READY)
+    goal[:3, 3] += [0.05, 0.0, -0.05]
+
+    def infeasible(dt):
+        raise mink.NoSolutionFound("daqp")
+
+    monkeypatch.setattr(ik, "_step", infeasible)
+    q, position, _, iterations = ik.converge(goal, READY)
+    assert iterations == 0 and position > 0.05 and np.allclose(q, READY)
+    with pytest.raises(Unreachable):
+        ik.solve(goal, READY, np.random.default_rng(0))

@@ -3,20 +3,38 @@
 The machines this runs on are shared and noisy, so no section reports an absolute rate alone:
 each also measures what it is compared with (raw ``mj_step`` of the same scene, the reference
 fidelity on the same grasps, ...) in the same process, back to back, and reports the ratio.
+The labelling and planning sections time the work in process (CPU) time, which a busy
+neighbour on a shared machine stretches less than wall time; the learning section and the
+two-worker ratio are wall time (each module says which).
 
 Sections (one module each, one concept each) return flat dicts of figures; :func:`run_bench`
-merges them in order. A section's keys are its own (no two sections share a key).
+merges them in order, after the figures of the machine they were measured on
+(:func:`machine`: ``cpu``, ``cpu_cores``, the load average) and the run's ``bench_mode``, and
+before the wall seconds each section took. A section's keys are its own (no two sections share
+a key).
+
+``quick=True`` is the short run (``graspsim bench --quick``): fewer lift trials and labelled
+grasps per object, the same figures and the same fast-against-reference agreement, measured
+the same way in the same run; ``bench_mode`` says ``quick``, and each section's counts
+(``lift_trials``, ``labels_compared``, ``planning_attempts``) say how many measurements a
+figure rests on.
 """
 
 from __future__ import annotations
 
 import importlib
+import os
+import platform
+import time
+from pathlib import Path
 from typing import Any
 
+from graspsim.bench.progress import BenchProgress
 from graspsim.errors import InputError
 
-# name -> module with ``run(object_name, *, trials, seed) -> dict``, in report order
-# (``object_name``: one name, a comma list, or None for the section's own default).
+# name -> module with ``run(object_name, *, trials, seed, quick, report) -> dict``, in report
+# order (``object_name``: one name, a comma list, or None for the section's own default;
+# ``trials``: None for the section's own default, which ``quick`` makes smaller).
 SECTIONS: dict[str, str] = {
     "labelling": "graspsim.bench.labelling",
     "learning": "graspsim.bench.learning",
@@ -24,23 +42,77 @@ SECTIONS: dict[str, str] = {
 }
 
 
+def cpu_model(cpuinfo: Path = Path("/proc/cpuinfo")) -> str:
+    """The CPU's model name: /proc/cpuinfo's ``model name`` (Linux x86), else its
+    ``Hardware``/``Processor`` line (ARM), else what :mod:`platform` knows."""
+    try:
+        lines = cpuinfo.read_text(errors="replace").splitlines()
+    except OSError:
+        lines = []
+    for key in ("model name", "hardware", "processor", "cpu model"):
+        for line in lines:
+            name, _, value = line.partition(":")
+            value = value.strip()
+            # "processor : 0" is a CPU's index on x86, not its name
+            if name.strip().lower() == key and value and not value.isdigit():
+                return value
+    return platform.processor() or platform.machine() or "unknown"
+
+
+def machine() -> dict[str, Any]:
+    """Which machine the figures come from: CPU model, cores (and those this process may use),
+    the load average over the last minute when the run started."""
+    try:
+        usable = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        usable = os.cpu_count()
+    try:
+        load = round(os.getloadavg()[0], 2)
+    except (AttributeError, OSError):
+        load = None
+    return {
+        "cpu": cpu_model(),
+        "cpu_cores": os.cpu_count(),
+        "cpu_cores_usable": usable,
+        "load_average_start": load,
+    }
+
+
 def run_bench(
     object_name: str | None = None,
     *,
-    trials: int = 12,
+    trials: int | None = None,
     seed: int = 0,
     sections: tuple[str, ...] | None = None,
+    quick: bool = False,
+    progress: BenchProgress | None = None,
 ) -> dict[str, Any]:
-    """Run the asked sections (default: all) and merge their figures."""
+    """Run the asked sections (default: all) and merge their figures (module docstring);
+    ``progress`` (optional) hears of every step."""
     unknown = [name for name in sections or () if name not in SECTIONS]
     if unknown:
         choices = ", ".join(SECTIONS)
         raise InputError(f"unknown bench section {unknown[0]!r} (choose from {choices})")
-    figures: dict[str, Any] = {}
-    for name in sections or tuple(SECTIONS):
+    names = sections or tuple(SECTIONS)
+    figures: dict[str, Any] = {**machine(), "bench_mode": "quick" if quick else "full"}
+    seconds: dict[str, float] = {}
+    progress = progress or BenchProgress(enabled=False)
+    started = time.perf_counter()
+    for index, name in enumerate(names, start=1):
         module = importlib.import_module(SECTIONS[name])
-        figures.update(module.run(object_name, trials=trials, seed=seed))
+        section_started = time.perf_counter()
+        with progress.section(name, index, len(names)) as report:
+            figures.update(
+                module.run(object_name, trials=trials, seed=seed, quick=quick, report=report)
+            )
+        seconds[name] = round(time.perf_counter() - section_started, 1)
+    try:
+        figures["load_average_end"] = round(os.getloadavg()[0], 2)
+    except (AttributeError, OSError):
+        figures["load_average_end"] = None
+    figures["bench_section_wall_s"] = seconds
+    figures["bench_wall_s"] = round(time.perf_counter() - started, 1)
     return figures
 
 
-__all__ = ["SECTIONS", "run_bench"]
+__all__ = ["SECTIONS", "BenchProgress", "cpu_model", "machine", "run_bench"]

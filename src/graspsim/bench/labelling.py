@@ -33,6 +33,7 @@ import mujoco
 import numpy as np
 
 from graspsim.assets.objects import get_object
+from graspsim.bench.progress import Report
 from graspsim.config import DEFAULT, Config
 from graspsim.sampling import sample_grasps
 from graspsim.scene.hand_world import TrialWorld
@@ -138,11 +139,11 @@ def run(
                 lift, seconds = _clock(run_lift, world, pose)
                 lift_time[fidelity] += seconds
                 if fidelity == "fast" and lift.schedule is not None:
-                    trial_steps += lift.metrics["simulated_steps"]
+                    trial_steps += lift.metrics.simulated_steps
                     trial_seconds += seconds
                     steps_run, seconds = _clock(
                         _raw_replay, world, lift.grasp_world, lift.schedule,
-                        lift.metrics["simulated_steps"],
+                        lift.metrics.simulated_steps,
                     )  # fmt: skip
                     raw_steps += steps_run
                     raw_seconds += seconds
@@ -154,11 +155,10 @@ def run(
             jobs.append((name, pose))
             labels = {}
             for fidelity, world in worlds.items():
-                labels[fidelity], seconds = _clock(label_in_world, world, pose, ACTIONS)
+                labels[fidelity], seconds = _clock(label_in_world, world, pose, LABELS)
                 label_time[fidelity] += seconds
-            for action in ACTIONS:
-                ref, fast = labels["reference"][action], labels["fast"][action]
-                agree += (ref["valid"], ref["reason"]) == (fast["valid"], fast["reason"])
+            for action in LABELS:
+                agree += labels["reference"].verdict(action) == labels["fast"].verdict(action)
                 compared += 1
             done += 1
             report(done, steps, f"{name}: labelled grasp {index + 1}/{labelled}, both fidelities")

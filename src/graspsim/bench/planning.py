@@ -3,13 +3,23 @@
 Sampled grasps of the object are planned for ``clean`` (the coke can into the bin) by the arm
 planner, one after another as ``graspsim execute`` tries them, without physics: per attempted
 grasp, the IK time (pre-grasp, approach and lift), the time to check the action's motion, and
-the planning time (RRTConnect, simplification, dense re-check, timing). A grasp refused by the
-reach bound costs microseconds and counts as an attempt like any other, so the medians are
-reported over all attempts and over those past the bound; the median with the action's check
-added is reported too (the check is neither IK nor planning, but is spent per attempt).
+the planning time (RRTConnect, simplification, dense re-check, timing). Times are process (CPU)
+time, as the labelling section's: on a shared machine a busy neighbour stretches wall time
+(``planning_wall_over_cpu`` says by how much: 1.0 on a quiet machine), not the work.
 
-The baseline of the same run: the cost of one collision check (``mj_kinematics`` +
-``mj_collision`` of the scene) and of one IK iteration, so a slow machine shows as such.
+The sample is fixed: the same :data:`GRASPS` = 24 grasps (seed 0) in the full and the quick
+run, whatever ``--trials`` (which, given, caps it), so the figure is comparable between runs
+and machines. Most sampled grasps cannot be carried out, whatever the machine: some are
+refused by the reach bound in microseconds (approached from the far side), some have no IK
+solution within the joint limits, some give a grasp whose action the arm cannot follow. So
+the reachable share is reported apart from the times (``planning_reachable_share``,
+``planning_refused_by_reach_bound``), and the medians over all attempts (what ``execute``
+pays per candidate), over those past the reach bound, and over the planned ones.
+
+The baselines of the same run: the cost of one collision check (``mj_kinematics`` +
+``mj_collision`` of the scene) and of one IK iteration, and the median attempt past the reach
+bound in collision checks (``planning_attempt_in_collision_checks``), so a slow machine shows
+as such and the work per attempt can be compared between machines.
 """
 
 from __future__ import annotations
@@ -19,13 +29,34 @@ from typing import Any
 
 import numpy as np
 
+from graspsim.bench.progress import Report
+
 PLANNED_ACTION = "clean"
 DEFAULT_OBJECT = "coke_can"
+GRASPS = 24  # the sample, full and quick run alike (``trials``, given, caps it)
 
 
-def run(object_name: str | None = None, *, trials: int = 40, seed: int = 0) -> dict[str, Any]:
+def _per_call(call, count: int, batches: int = 5) -> float:
+    """Median process seconds of one ``call()`` over ``batches`` batches of ``count``."""
+    times = []
+    for _ in range(batches):
+        started = time.process_time()
+        for _ in range(count):
+            call()
+        times.append((time.process_time() - started) / count)
+    return float(np.median(times))
+
+
+def run(
+    object_name: str | None = None,
+    *,
+    trials: int | None = None,
+    seed: int = 0,
+    quick: bool = False,
+    report: Report | None = None,
+) -> dict[str, Any]:
     """The figures (module docstring) for the first object of ``object_name`` (a name or a
-    comma list; default the coke can); ``trials`` sampled grasps (at most 24)."""
+    comma list; default the coke can); ``min(trials, 24)`` sampled grasps (24 if None)."""
     from graspsim.assets.objects import get_object
     from graspsim.plan.arm import READY
     from graspsim.plan.errors import PlanningError
@@ -34,14 +65,20 @@ def run(object_name: str | None = None, *, trials: int = 40, seed: int = 0) -> d
     from graspsim.sampling import rng_for, sample_grasps
     from graspsim.scene.arm_world import ArmWorld
 
+    report = report or (lambda done, total, what: None)
     record = get_object((object_name or DEFAULT_OBJECT).split(",")[0])
     world = ArmWorld.build(record, contents=False)
-    grasps = sample_grasps(record, max(1, min(trials, 24)), seed=seed)
+    count = GRASPS if trials is None else max(1, min(trials, GRASPS))
+    grasps = sample_grasps(record, count, seed=seed)
     planner = ArmPlanner(world, rng_for(seed, record.name, 8))
-    per_attempt, past_bound, total, ik, check, planning, reasons = [], [], [], [], [], [], {}
-    for pose in grasps.poses:
+    per_attempt, past_bound, planned, total, ik, check, planning = [], [], [], [], [], [], []
+    reasons: dict[str, int] = {}
+    bounded = 0
+    wall = cpu = 0.0
+    steps = len(grasps) + 1
+    for index, pose in enumerate(grasps.poses):
         goal = grasp_world(world.start_object_pose_world(), pose)
-        bounded = not planner.ik.within_reach(
+        refused = not planner.ik.within_reach(
             pregrasp_world(goal, world.config.trial.pregrasp_distance_m)
         )
         try:
@@ -51,37 +88,46 @@ def run(object_name: str | None = None, *, trials: int = 40, seed: int = 0) -> d
             reason = error.reason
         stats = planner.stats
         reasons[reason] = reasons.get(reason, 0) + 1
-        per_attempt.append(stats.ik_time_s + stats.planning_time_s)
-        if not bounded:
+        per_attempt.append(stats.ik_cpu_s + stats.planning_cpu_s)
+        bounded += refused
+        if not refused:
             past_bound.append(per_attempt[-1])
-        total.append(stats.ik_time_s + stats.action_check_time_s + stats.planning_time_s)
-        ik.append(stats.ik_time_s)
-        check.append(stats.action_check_time_s)
-        if stats.planning_time_s > 0:
-            planning.append(stats.planning_time_s)
+        if reason == "ok":
+            planned.append(per_attempt[-1])
+        total.append(per_attempt[-1] + stats.action_check_cpu_s)
+        ik.append(stats.ik_cpu_s)
+        check.append(stats.action_check_cpu_s)
+        if stats.planning_cpu_s > 0:
+            planning.append(stats.planning_cpu_s)
+        wall += stats.ik_time_s + stats.action_check_time_s + stats.planning_time_s
+        cpu += total[-1]
+        report(index + 1, steps, f"grasp {index + 1}/{len(grasps)}: {reason}")
     checker = planner.checker
-    started = time.perf_counter()
-    for _ in range(200):
-        checker.is_free(READY)
-    check_us = (time.perf_counter() - started) / 200 * 1e6
+    check_s = _per_call(lambda: checker.is_free(READY), 100)
     target = planner.ik.pose(READY)
-    started = time.perf_counter()
-    for _ in range(100):
-        planner.ik.track(target, READY, 0.01)
-    iteration_ms = (time.perf_counter() - started) / 100 * 1e3
+    iteration_s = _per_call(lambda: planner.ik.track(target, READY, 0.01), 50)
+    report(steps, steps, "baselines: one collision check, one IK iteration")
     ms = lambda values: round(1e3 * float(np.median(values)), 2) if values else None  # noqa: E731
+    attempts = len(per_attempt)
     return {
         "planning_object": record.name,
         "planning_action": PLANNED_ACTION,
-        "planning_attempts": len(per_attempt),
+        "planning_attempts": attempts,
         "planning_planned": reasons.get("ok", 0),
         "planning_reasons": reasons,
+        "planning_reachable_share": round(reasons.get("ok", 0) / attempts, 3) if attempts else None,
+        "planning_refused_by_reach_bound": bounded,
         "planning_median_ik_plus_rrt_ms_per_attempt": ms(per_attempt),
         "planning_median_ik_plus_rrt_ms_past_reach_bound": ms(past_bound),
+        "planning_median_ik_plus_rrt_ms_planned": ms(planned),
         "planning_median_with_action_check_ms_per_attempt": ms(total),
         "planning_median_rrt_ms": ms(planning),
         "planning_median_action_check_ms": ms(check),
         "ik_median_ms": ms(ik),
-        "ik_iteration_ms": round(iteration_ms, 3),
-        "planning_collision_check_us": round(check_us, 1),
+        "ik_iteration_ms": round(iteration_s * 1e3, 3),
+        "planning_collision_check_us": round(check_s * 1e6, 1),
+        "planning_attempt_in_collision_checks": (
+            round(float(np.median(past_bound)) / check_s) if past_bound and check_s > 0 else None
+        ),
+        "planning_wall_over_cpu": round(wall / cpu, 2) if cpu > 0 else None,
     }

@@ -33,7 +33,9 @@ the first starts are the seeds given (the ready pose, and the pre-grasps of gras
 before: a neighbouring goal converges from those in a few iterations), the others are drawn
 uniformly within the joint limits from a seeded generator, and redrawn while ``accept``
 rejects them (a start in collision would stay stuck against the collision limit). A converged
-configuration that ``accept`` rejects (in collision) counts as a failed start.
+configuration that ``accept`` rejects (in collision) counts as a failed start, and so does a
+start from which the QP admits no step (daqp finds the limits infeasible: a start that
+``seed_draws`` draws left pressed into the collision limit).
 :class:`~graspsim.plan.errors.Unreachable` when no start converged,
 :class:`~graspsim.plan.errors.ArmCollision` when all that converged collided.
 
@@ -181,7 +183,10 @@ class ArmIK:
         history = [error[0]]
         iterations = 0
         while iterations < s.iterations and not self.reached(error):
-            self._step(s.step_s)
+            try:
+                self._step(s.step_s)
+            except mink.NoSolutionFound:
+                break  # the limits admit no step (a start pressed into them): a failed start
             error = self._error(target)
             iterations += 1
             history.append(error[0])

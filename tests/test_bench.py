@@ -1,0 +1,119 @@
+"""`graspsim bench`: the machine its figures name, its progress on stderr, the quick run."""
+
+from __future__ import annotations
+
+import io
+import json
+import sys
+import types
+
+import pytest
+
+from graspsim import bench
+from graspsim.bench.progress import BenchProgress
+from graspsim.cli import main
+
+X86 = """processor\t: 0
+vendor_id\t: AuthenticAMD
+model name\t: AMD EPYC 7B13 64-Core Processor
+processor\t: 1
+model name\t: AMD EPYC 7B13 64-Core Processor
+"""
+ARM = """processor\t: 0
+BogoMIPS\t: 108.00
+Features\t: fp asimd
+Hardware\t: BCM2835
+"""
+
+
+@pytest.mark.parametrize("text, name", [(X86, "AMD EPYC 7B13 64-Core Processor"), (ARM, "BCM2835")])
+def test_cpu_model_is_read_from_cpuinfo(tmp_path, text, name):
+    cpuinfo = tmp_path / "cpuinfo"
+    cpuinfo.write_text(text)
+    assert bench.cpu_model(cpuinfo) == name
+
+
+def test_cpu_model_falls_back_to_platform(tmp_path, monkeypatch):
+    monkeypatch.setattr(bench.platform, "processor", lambda: "")
+    monkeypatch.setattr(bench.platform, "machine", lambda: "arm64")
+    assert bench.cpu_model(tmp_path / "missing") == "arm64"
+    (tmp_path / "indices").write_text("processor\t: 0\nprocessor\t: 1\n")
+    assert bench.cpu_model(tmp_path / "indices") == "arm64"
+
+
+def test_machine_names_cpu_and_cores():
+    figures = bench.machine()
+    assert figures["cpu"] and figures["cpu"] != "unknown"
+    assert figures["cpu_cores"] >= 1 and 1 <= figures["cpu_cores_usable"] <= figures["cpu_cores"]
+
+
+@pytest.fixture
+def fake_section(monkeypatch):
+    """A section module that records how it was called and reports three steps."""
+    calls = []
+    module = types.ModuleType("graspsim_test_fake_section")
+
+    def run(object_name, *, trials, seed, quick, report):
+        calls.append({"object": object_name, "trials": trials, "seed": seed, "quick": quick})
+        for done in range(1, 4):
+            report(done, 3, f"step {done}")
+        return {"fake_trials": 4 if quick else 12}
+
+    module.run = run
+    monkeypatch.setitem(sys.modules, module.__name__, module)
+    monkeypatch.setattr(bench, "SECTIONS", {"fake": module.__name__})
+    return calls
+
+
+def test_run_bench_names_machine_and_mode_and_times_sections(fake_section):
+    figures = bench.run_bench(quick=True)
+    assert fake_section == [{"object": None, "trials": None, "seed": 0, "quick": True}]
+    keys = list(figures)
+    assert keys[:5] == ["cpu", "cpu_cores", "cpu_cores_usable", "load_average_start", "bench_mode"]
+    assert figures["bench_mode"] == "quick" and figures["fake_trials"] == 4
+    assert set(figures["bench_section_wall_s"]) == {"fake"} and figures["bench_wall_s"] >= 0
+    assert bench.run_bench()["bench_mode"] == "full"
+
+
+def test_progress_writes_plain_lines_when_not_a_terminal(fake_section):
+    stream = io.StringIO()
+    with BenchProgress("bench --quick", stream=stream, every_s=0.0) as progress:
+        bench.run_bench(quick=True, progress=progress)
+    lines = stream.getvalue().splitlines()
+    assert lines[0] == "bench --quick: fake (1/1) started"
+    assert "bench --quick: fake (1/1) 2/3 steps" in lines[2] and "(step 2)" in lines[2]
+    assert lines[-2].startswith("bench --quick: fake (1/1) done in ")
+    assert lines[-1].startswith("bench --quick: done in ")
+
+
+def test_progress_disabled_is_silent(fake_section):
+    stream = io.StringIO()
+    with BenchProgress(stream=stream, enabled=False) as progress:
+        bench.run_bench(progress=progress)
+    assert stream.getvalue() == ""
+
+
+def test_bench_cli_keeps_stdout_json_and_reports_progress_on_stderr(capsys):
+    argv = ["bench", "--section", "planning", "--quick", "--trials", "3", "--json"]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    figures = json.loads(captured.out)
+    assert figures["bench_mode"] == "quick" and figures["cpu"] and figures["cpu_cores"] >= 1
+    assert figures["planning_attempts"] == 3
+    assert "bench --quick: planning (1/1) started" in captured.err
+    assert "bench --quick: planning (1/1) done in" in captured.err
+
+
+def test_planning_reports_reachability_apart_from_time():
+    from graspsim.bench import planning
+
+    figures = planning.run(trials=6)
+    reasons = figures["planning_reasons"]
+    assert figures["planning_attempts"] == sum(reasons.values()) == 6
+    assert figures["planning_planned"] == reasons.get("ok", 0)
+    assert figures["planning_reachable_share"] == pytest.approx(figures["planning_planned"] / 6)
+    assert 0 <= figures["planning_refused_by_reach_bound"] <= reasons.get("unreachable", 0)
+    assert figures["planning_collision_check_us"] > 0 and figures["ik_iteration_ms"] > 0
+    assert figures["planning_wall_over_cpu"] > 0
+    if figures["planning_planned"]:
+        assert figures["planning_median_ik_plus_rrt_ms_planned"] > 0
