@@ -59,7 +59,7 @@ class _LazyMetrics(Mapping):
             raise KeyError(action)
         if action not in self._cache:
             with self._dataset._file() as f:
-                group = f.get(f"metrics/{action}")
+                group = f.get(schema.metrics_path(action))
                 names = [] if group is None else sorted(group)
                 self._cache[action] = {name: group[name][:] for name in names}
         return self._cache[action]
@@ -86,7 +86,7 @@ class Dataset:
             self.config: dict[str, Any] = json.loads(attrs["config"])
             self.actions: list[str] = [str(a) for a in attrs["actions"]]
             self.objects: list[StoredObject] = self._read_objects(f)
-            self._n = int(f["grasps/pose"].shape[0])
+            self._n = int(f[schema.POSE].shape[0])
         self.metrics: Mapping[str, dict[str, np.ndarray]] = _LazyMetrics(self)
 
     # ------------------------------------------------------------------ checks
@@ -104,16 +104,17 @@ class Dataset:
         try:
             actions = [str(a) for a in f.attrs["actions"]]
             json.loads(f.attrs["config"])
-            n = f["grasps/pose"].shape[0]
-            names = ["grasps/object_index", "grasps/width_m", "grasps/sampler"]
-            names += [f"labels/{a}" for a in actions] + [f"reasons/{a}" for a in actions]
+            n = f[schema.POSE].shape[0]
+            names = list(schema.GRASP_COLUMNS[1:])
+            names += [schema.label_path(a) for a in actions]
+            names += [schema.reason_path(a) for a in actions]
             for name in names:
                 if f[name].shape[0] != n:
                     raise InputError(f"{where}: {name} has {f[name].shape[0]} rows, not {n}")
             for a in actions:
-                f[f"reasons/{a}"].attrs["codes"]  # noqa: B018  (must exist)
-            n_objects = f["objects/name"].shape[0]
-            index = f["grasps/object_index"][:]
+                f[schema.reason_path(a)].attrs[schema.CODES]  # noqa: B018  (must exist)
+            n_objects = f[schema.OBJECT_NAME].shape[0]
+            index = f[schema.OBJECT_INDEX][:]
         except (KeyError, ValueError, OSError) as exc:
             raise InputError(f"{where}: damaged graspsim dataset ({exc})") from None
         if len(index) and (index.min() < 0 or index.max() >= n_objects):
@@ -123,13 +124,13 @@ class Dataset:
         return _h5(self.path)
 
     def _read_objects(self, f: h5py.File) -> list[StoredObject]:
-        group = f["objects"]
+        group = f[schema.OBJECTS]
         records = [json.loads(text) for text in group["record"].asstr()[:]]
         sources = group["source"].asstr()[:]
         keys = group["hulls_key"].asstr()[:]
         objects = []
         for i, record in enumerate(records):
-            shape = group[f"geometry/{i}"]
+            shape = group[schema.geometry_path(i)]
             hulls = shape["hulls"]
             objects.append(
                 StoredObject(
@@ -158,34 +159,35 @@ class Dataset:
     @cached_property
     def poses(self) -> np.ndarray:
         """(N, 7) float64: x, y, z, qx, qy, qz, qw of the grasp frame in the object frame."""
-        return self._read("grasps/pose")
+        return self._read(schema.POSE)
 
     @cached_property
     def object_index(self) -> np.ndarray:
         """(N,) int: index into :attr:`objects`."""
-        return self._read("grasps/object_index").astype(np.int64)
+        return self._read(schema.OBJECT_INDEX).astype(np.int64)
 
     @cached_property
     def width_m(self) -> np.ndarray:
         """(N,) float64: the sampler's contact width (NaN where unknown, e.g. uniform)."""
-        return self._read("grasps/width_m")
+        return self._read(schema.WIDTH)
 
     @cached_property
     def sampler(self) -> np.ndarray:
         """(N,) str: ``antipodal``, ``uniform`` or ``given``."""
-        return self._read("grasps/sampler").astype(str)
+        return self._read(schema.SAMPLER).astype(str)
 
     @cached_property
     def labels(self) -> dict[str, np.ndarray]:
         """``action -> (N,) bool``."""
-        return {a: self._read(f"labels/{a}").astype(bool) for a in self.actions}
+        return {a: self._read(schema.label_path(a)).astype(bool) for a in self.actions}
 
     @cached_property
     def reason_codes(self) -> dict[str, tuple[str, ...]]:
         """``action -> code table`` (code -> reason name), as stored."""
         with self._file() as f:
             return {
-                a: tuple(str(c) for c in f[f"reasons/{a}"].attrs["codes"]) for a in self.actions
+                a: tuple(str(c) for c in f[schema.reason_path(a)].attrs[schema.CODES])
+                for a in self.actions
             }
 
     @cached_property
@@ -194,7 +196,7 @@ class Dataset:
         decoded = {}
         for action in self.actions:
             table = np.array(self.reason_codes[action], dtype=str)
-            decoded[action] = table[self._read(f"reasons/{action}")]
+            decoded[action] = table[self._read(schema.reason_path(action))]
         return decoded
 
     @property
@@ -330,19 +332,22 @@ def differences(a: Dataset, b: Dataset) -> list[str]:
     if len(a) != len(b):
         found.append(f"n_grasps: {len(a)} != {len(b)}")
         return found
-    for name in ("poses", "object_index", "width_m", "sampler"):
+    columns = zip(
+        ("poses", "object_index", "width_m", "sampler"), schema.GRASP_COLUMNS, strict=True
+    )
+    for name, path in columns:
         if not np.array_equal(getattr(a, name), getattr(b, name), equal_nan=name == "width_m"):
-            found.append(f"grasps/{name}")
+            found.append(path)
     for action in a.actions:
         if not np.array_equal(a.labels[action], b.labels[action]):
-            found.append(f"labels/{action}")
+            found.append(schema.label_path(action))
         if not np.array_equal(a.reasons[action], b.reasons[action]):
-            found.append(f"reasons/{action}")
+            found.append(schema.reason_path(action))
         ma, mb = a.metrics[action], b.metrics[action]
         if sorted(ma) != sorted(mb):
-            found.append(f"metrics/{action}: names {sorted(set(ma) ^ set(mb))}")
+            found.append(f"{schema.metrics_path(action)}: names {sorted(set(ma) ^ set(mb))}")
             continue
         for name in ma:
             if not np.array_equal(ma[name], mb[name], equal_nan=True):
-                found.append(f"metrics/{action}/{name}")
+                found.append(schema.metrics_path(action, name))
     return found

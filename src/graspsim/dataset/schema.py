@@ -40,6 +40,37 @@ REASONS = (
     "not_released",
 )
 
+# Paths in the file (docs/dataset.md shows the layout). Per-grasp columns, N rows each:
+POSE = "grasps/pose"  # (N, 7) x y z qx qy qz qw, the grasp frame in the object frame
+OBJECT_INDEX = "grasps/object_index"  # (N,) row into OBJECTS
+WIDTH = "grasps/width_m"  # (N,) the sampler's contact width, NaN where none
+SAMPLER = "grasps/sampler"  # (N,) antipodal | uniform | given
+GRASP_COLUMNS = (POSE, OBJECT_INDEX, WIDTH, SAMPLER)
+OBJECTS = "objects"  # one row per object: the columns below, and GEOMETRY/<i>
+OBJECT_NAME = f"{OBJECTS}/name"
+CODES = "codes"  # the attribute of a reasons dataset: its code table
+
+
+def label_path(action: str) -> str:
+    """``(N,) bool``: valid for ``action``."""
+    return f"labels/{action}"
+
+
+def reason_path(action: str) -> str:
+    """``(N,) int``: the reason code (attribute ``codes``: the table)."""
+    return f"reasons/{action}"
+
+
+def metrics_path(action: str, metric: str | None = None) -> str:
+    """The group of ``action``'s metrics, or one ``(N,) float32`` metric in it."""
+    return f"metrics/{action}" if metric is None else f"metrics/{action}/{metric}"
+
+
+def geometry_path(index: int) -> str:
+    """Object ``index``'s mesh (``vertices``, ``faces``) and ``hulls/<j>``, under OBJECTS."""
+    return f"geometry/{index}"
+
+
 # Sampler names a grasp can carry in /grasps/sampler ("given": from the user's --grasps file).
 SAMPLERS = ("antipodal", "uniform", "given")
 

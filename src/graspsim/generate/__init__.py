@@ -24,17 +24,12 @@ from graspsim.assets.objects import get_object
 from graspsim.dataset import schema
 from graspsim.dataset.objects import StoredObject
 from graspsim.dataset.reader import open as open_dataset
-from graspsim.dataset.writer import ShardStore, UnitResult, write_dataset
+from graspsim.dataset.shards import ShardStore, UnitResult
+from graspsim.dataset.writer import write_dataset
 from graspsim.errors import GraspsimError, InputError
-from graspsim.generate.plan import (
-    Job,
-    RunOptions,
-    first_difference,
-    job_from_settings,
-    run_options_from_settings,
-    settings_from,
-)
+from graspsim.generate.job import Job, RunOptions, first_difference
 from graspsim.generate.progress import Progress
+from graspsim.generate.settings import job_from_settings, run_options_from_settings, settings_from
 from graspsim.generate.worker import JobContext
 
 

@@ -17,8 +17,8 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from pathlib import Path
 
 from graspsim.assets.objects import ObjectRecord
-from graspsim.dataset.writer import UnitResult
-from graspsim.generate.plan import Unit
+from graspsim.dataset.shards import UnitResult
+from graspsim.generate.job import Unit
 from graspsim.generate.worker import JobContext, WorldCache, label_unit
 
 

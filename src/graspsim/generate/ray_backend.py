@@ -14,9 +14,9 @@ from collections.abc import Callable, Mapping, Sequence
 
 from graspsim.assets.objects import ObjectRecord
 from graspsim.dataset.objects import StoredObject
-from graspsim.dataset.writer import UnitResult
+from graspsim.dataset.shards import UnitResult
 from graspsim.errors import InputError
-from graspsim.generate.plan import Unit
+from graspsim.generate.job import Unit
 from graspsim.generate.worker import JobContext, WorldCache, label_unit
 
 HINT = "the ray backend needs Ray: pip install 'graspsim[ray]'"

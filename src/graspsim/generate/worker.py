@@ -13,8 +13,8 @@ import numpy as np
 
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import Config
-from graspsim.dataset.writer import UnitResult
-from graspsim.generate.plan import Unit, unit_seed
+from graspsim.dataset.shards import UnitResult
+from graspsim.generate.job import Unit, unit_seed
 from graspsim.scene.hand_world import TrialWorld
 
 

@@ -1,155 +1,38 @@
-"""The job: what to generate (a typed, frozen :class:`Job`), how to run it (:class:`RunOptions`),
-read from a TOML file and/or flags and validated once, here; and its work units.
+"""Reading a job: TOML keys and flags merged, every value checked once, here.
 
-A work unit is (object, chunk of grasps). Its grasps come from a random stream derived from
-(seed, object name, chunk index) alone, never from worker order or time, so any number of
-workers, either backend and a resumed run label the same grasps. The chunk size is part of the
-job (it decides the streams); the number of workers is not.
+``settings_from`` merges a job file (top-level keys named like the flags, an optional
+``[config]`` table of physics overrides) with the flags given; ``job_from_settings`` and
+``run_options_from_settings`` turn the merged settings into a :class:`~graspsim.generate.job.Job`
+and :class:`~graspsim.generate.job.RunOptions`, refusing anything unknown with a suggestion.
 """
 
 from __future__ import annotations
 
 import difflib
-import hashlib
-import json
-import math
 import os
 import tomllib
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from graspsim.config import DEFAULT, FIDELITIES, Config
 from graspsim.errors import InputError, UnknownObjectError
-from graspsim.frames import normalize_pose7
-
-GENERATE_SAMPLERS = ("antipodal", "uniform", "mixed")
-BACKENDS = ("local", "ray")
-DEFAULT_GRASPS_PER_OBJECT = 50
-DEFAULT_CHUNK_SIZE = 4
-DEFAULT_UNIFORM_SHARE = 0.25
+from graspsim.generate.grasps_file import grasps_sha256, load_grasps_file
+from graspsim.generate.job import (
+    BACKENDS,
+    DEFAULT_CHUNK_SIZE,
+    DEFAULT_GRASPS_PER_OBJECT,
+    DEFAULT_UNIFORM_SHARE,
+    GENERATE_SAMPLERS,
+    Job,
+    RunOptions,
+)
 
 JOB_KEYS = frozenset({
     "objects", "grasps_per_object", "sampler", "uniform_share", "grasps", "actions", "seed",
     "chunk_size", "fidelity", "config",
 })  # fmt: skip
 RUN_KEYS = frozenset({"workers", "backend", "ray_address", "out", "resume", "overwrite"})
-
-
-@dataclass(frozen=True, eq=False)
-class GivenGrasps:
-    """Grasps the user brought for one object (``--grasps``): checked, quaternions normalised."""
-
-    poses: np.ndarray  # (n, 7)
-    width_m: np.ndarray  # (n,), NaN where the file gives none
-    sampler: tuple[str, ...]  # per grasp: "given", or the sampler a graspsim .npz records
-
-
-@dataclass(frozen=True, eq=False)
-class Unit:
-    """One work unit: grasps ``first .. first + size`` of one object."""
-
-    object_index: int
-    object_name: str
-    chunk: int
-    first: int
-    samplers: tuple[str, ...]  # per grasp: "antipodal" | "uniform" (sampled), or given
-    poses: np.ndarray | None = None  # given grasps; None: the worker samples them
-    width_m: np.ndarray | None = None
-
-    @property
-    def key(self) -> str:
-        return f"{self.object_name}-{self.chunk:06d}"
-
-    @property
-    def size(self) -> int:
-        return len(self.samplers)
-
-
-@dataclass(frozen=True, eq=False)
-class Job:
-    """What a dataset holds. Its :meth:`to_dict` is the file's ``config`` attribute."""
-
-    objects: tuple[str, ...]
-    actions: tuple[str, ...]  # "lift" first
-    sampler: str  # antipodal | uniform | mixed | given
-    grasps_per_object: int | None  # None: the grasps come from a file
-    uniform_share: float
-    seed: int
-    chunk_size: int
-    config: Config = DEFAULT
-    given: Mapping[str, GivenGrasps] | None = field(default=None, repr=False)
-    grasps_sha256: str | None = None
-
-    def to_dict(self) -> dict[str, Any]:
-        """``{"job": {...}, "sim": Config.to_dict()}``: everything that decides the labels."""
-        job = {
-            "objects": list(self.objects),
-            "actions": list(self.actions),
-            "sampler": self.sampler,
-            "grasps_per_object": self.grasps_per_object,
-            "uniform_share": self.uniform_share,
-            "seed": self.seed,
-            "chunk_size": self.chunk_size,
-            "grasps_sha256": self.grasps_sha256,
-        }
-        return {"job": job, "sim": self.config.to_dict()}
-
-    def units(self) -> list[Unit]:
-        """Every work unit, in the order the dataset stores them (object, then chunk)."""
-        units = []
-        for index, name in enumerate(self.objects):
-            if self.given is not None:
-                grasps = self.given[name]
-                plan = grasps.sampler
-            else:
-                plan = sampler_plan(self.sampler, self.uniform_share, self.grasps_per_object or 0)
-            for chunk, first in enumerate(range(0, len(plan), self.chunk_size)):
-                rows = slice(first, first + self.chunk_size)
-                unit = Unit(index, name, chunk, first, tuple(plan[rows]))
-                if self.given is not None:
-                    unit = replace(unit, poses=grasps.poses[rows], width_m=grasps.width_m[rows])
-                units.append(unit)
-        return units
-
-
-@dataclass(frozen=True)
-class RunOptions:
-    """How a job runs; none of it changes a label."""
-
-    out: Path
-    workers: int
-    backend: str = "local"
-    ray_address: str | None = None
-    resume: bool = False
-    overwrite: bool = False
-
-
-# --------------------------------------------------------------------------- grasps and seeds
-
-
-def sampler_plan(sampler: str, uniform_share: float, count: int) -> list[str]:
-    """The sampler of each of an object's ``count`` grasps. ``mixed`` spreads the uniform ones
-    evenly: grasp j is uniform when floor((j + 1) s) > floor(j s), s the share."""
-    if sampler != "mixed":
-        return [sampler] * count
-    return [
-        "uniform" if math.floor((j + 1) * uniform_share) > math.floor(j * uniform_share)
-        else "antipodal"
-        for j in range(count)
-    ]  # fmt: skip
-
-
-def unit_seed(seed: int, chunk: int, stream: int) -> int:
-    """The sampler seed of (job seed, chunk, stream); ``sample_grasps`` adds the object name
-    (``rng_for(seed, name)``), so a unit's stream depends on (seed, object, chunk) alone."""
-    return int(np.random.SeedSequence([seed, chunk, stream]).generate_state(1)[0])
-
-
-# --------------------------------------------------------------------------- reading settings
 
 
 def read_toml(path: Path) -> dict[str, Any]:
@@ -298,7 +181,7 @@ def job_from_settings(settings: Mapping[str, Any]) -> Job:
             objects = wanted
         given = {name: given[name] for name in objects}
         return Job(tuple(objects), sampler="given", grasps_per_object=None, given=given,
-                   grasps_sha256=_grasps_sha256(given), **common)  # fmt: skip
+                   grasps_sha256=grasps_sha256(given), **common)  # fmt: skip
 
     if not tokens:
         raise InputError("no objects: give --objects (names, families or all) or --grasps FILE")
@@ -345,93 +228,3 @@ def settings_from(config_file: str | Path | None, flags: Mapping[str, Any]) -> d
     settings = read_toml(Path(config_file)) if config_file else {}
     settings.update({k: v for k, v in flags.items() if v is not None})
     return settings
-
-
-# --------------------------------------------------------------------------- the user's grasps
-
-
-def _check_poses(rows: Any, where: str) -> np.ndarray:
-    try:
-        poses = np.asarray(rows, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{where}: poses must be lists of 7 numbers") from None
-    if poses.ndim != 2 or poses.shape[1] != 7 or len(poses) == 0:
-        raise InputError(f"{where}: expected a non-empty list of 7-number poses "
-                         f"[x, y, z, qx, qy, qz, qw], got shape {poses.shape}")  # fmt: skip
-    checked = []
-    for i, pose in enumerate(poses):
-        try:
-            checked.append(normalize_pose7(pose))
-        except InputError as exc:
-            raise InputError(f"{where}: grasp {i}: {exc}") from None
-    return np.asarray(checked)
-
-
-def load_grasps_file(path: Path) -> dict[str, GivenGrasps]:
-    """The user's grasps: a JSON object ``{object name: [[x, y, z, qx, qy, qz, qw], ...]}`` (or
-    what ``graspsim grasps sample --json`` prints), or the .npz ``graspsim grasps sample -o``
-    writes. Object names must be known; every pose is checked."""
-    from graspsim.assets.objects import get_object
-    from graspsim.dataset.schema import SAMPLERS
-
-    if not path.is_file():
-        raise InputError(f"no such grasps file: {path}")
-    result: dict[str, GivenGrasps] = {}
-    if path.suffix == ".npz":
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                name, rows = str(data["object"]), data["grasps"]
-                sampler = str(data["sampler"]) if "sampler" in data.files else "given"
-                widths = data["width_m"] if "width_m" in data.files else None
-        except (OSError, ValueError, KeyError) as exc:
-            raise InputError(
-                f"{path}: not a grasps .npz as `graspsim grasps sample -o` writes ({exc})"
-            ) from None
-        poses = _check_poses(rows, f"{path}: {name}")
-        width = np.full(len(poses), np.nan)
-        if widths is not None and np.shape(widths) == (len(poses),):
-            width = np.asarray(widths, dtype=float)
-        sampler = sampler if sampler in SAMPLERS else "given"
-        table = {name: (poses, width, sampler)}
-    else:
-        try:
-            data = json.loads(path.read_text())
-        except (OSError, UnicodeDecodeError, ValueError) as exc:
-            raise InputError(f"{path}: not a JSON file ({exc})") from None
-        if isinstance(data, dict) and "object" in data and "grasps" in data:
-            data = {data["object"]: data["grasps"]}  # the output of grasps sample --json
-        if not isinstance(data, dict) or not data:
-            raise InputError(f"{path}: expected a JSON object mapping object names to poses")
-        table = {}
-        for name, rows in data.items():
-            poses = _check_poses(rows, f"{path}: {name}")
-            table[str(name)] = (poses, np.full(len(poses), np.nan), "given")
-    for name, (poses, width, sampler) in table.items():
-        get_object(name)  # unknown names: UnknownObjectError with suggestions
-        result[name] = GivenGrasps(poses, width, (sampler,) * len(poses))
-    return result
-
-
-def _grasps_sha256(given: Mapping[str, GivenGrasps]) -> str:
-    digest = hashlib.sha256()
-    for name, grasps in given.items():
-        digest.update(name.encode() + b"\0")
-        digest.update(np.ascontiguousarray(grasps.poses, dtype="<f8").tobytes())
-        digest.update(np.ascontiguousarray(grasps.width_m, dtype="<f8").tobytes())
-        digest.update(",".join(grasps.sampler).encode())
-    return digest.hexdigest()
-
-
-def first_difference(stored: Any, asked: Any, where: str = "") -> str | None:
-    """The first setting that differs between two JSON-like configs, as a sentence."""
-    if isinstance(stored, dict) and isinstance(asked, dict):
-        for key in sorted(set(stored) | set(asked)):
-            if key not in stored or key not in asked:
-                return f"{where}{key} is only in the {'new run' if key in asked else 'file'}"
-            found = first_difference(stored[key], asked[key], f"{where}{key}.")
-            if found:
-                return found
-        return None
-    if stored != asked:
-        return f"{where.rstrip('.')} is {json.dumps(stored)} in the file, {json.dumps(asked)} asked"
-    return None
