@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import re
 from pathlib import Path
@@ -14,7 +15,8 @@ import graspsim.dataset as gd
 from graspsim.assets.objects import get_object
 from graspsim.dataset import schema
 from graspsim.dataset.objects import StoredObject, mesh_sha256
-from graspsim.dataset.writer import ShardStore, UnitResult, write_dataset
+from graspsim.dataset.shards import ShardStore, UnitResult
+from graspsim.dataset.writer import write_dataset
 from graspsim.errors import InputError
 from graspsim.sim.judge import LIFT_REASONS
 
@@ -53,9 +55,8 @@ def _units(store: ShardStore) -> list[tuple[int, Path]]:
     return [(0, store.commit(first)), (1, store.commit(second)), (1, store.commit(empty))]
 
 
-@pytest.fixture(scope="module")
-def written(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("io") / "data.h5"
+def _write(out: Path) -> Path:
+    """The dataset of :func:`_units`, written to ``out`` from unit files of its own."""
     store = ShardStore(out)
     store.create({"config": {}})
     objects = [StoredObject.from_record(get_object(n)) for n in ("coke_can", "plate_side")]
@@ -67,6 +68,11 @@ def written(tmp_path_factory) -> Path:
     assert n == 3
     store.remove()
     return out
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory) -> Path:
+    return _write(tmp_path_factory.mktemp("io") / "data.h5")
 
 
 def test_reason_table_covers_every_reason_the_code_names():
@@ -109,7 +115,20 @@ def test_reader_api(written):
     assert can.mesh_sha256 == mesh_sha256(get_object("coke_can").mesh.vertices,
                                           get_object("coke_can").mesh.faces)  # fmt: skip
     assert len(can.hulls) == get_object("coke_can").n_hulls
-    assert len(ds.sha256) == 64 and ds.sha256 == gd.open(written).sha256
+    assert ds.sha256 == hashlib.sha256(written.read_bytes()).hexdigest()
+
+
+def test_sha256_names_the_content_whoever_wrote_it(written, tmp_path):
+    """A model card records the sha256 of its training data, and ``evaluate`` compares it: the
+    same units written again, independently, give the same sha256; one attribute changed in a
+    copy gives another."""
+    again = _write(tmp_path / "again.h5")
+    assert gd.open(again).sha256 == gd.open(written).sha256
+    changed = tmp_path / "changed.h5"
+    changed.write_bytes(written.read_bytes())
+    with h5py.File(changed, "a") as f:
+        f.attrs["seed"] = 8
+    assert gd.open(changed).sha256 != gd.open(written).sha256
 
 
 def test_to_frame_has_one_row_per_grasp_and_action(written):
