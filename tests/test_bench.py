@@ -45,6 +45,7 @@ def test_machine_names_cpu_and_cores():
     figures = bench.machine()
     assert figures["cpu"] and figures["cpu"] != "unknown"
     assert figures["cpu_cores"] >= 1 and 1 <= figures["cpu_cores_usable"] <= figures["cpu_cores"]
+    assert figures["blas"]  # numpy's BLAS (openblas here), with any override in the environment
 
 
 @pytest.fixture
@@ -69,7 +70,9 @@ def test_run_bench_names_machine_and_mode_and_times_sections(fake_section):
     figures = bench.run_bench(quick=True)
     assert fake_section == [{"object": None, "trials": None, "seed": 0, "quick": True}]
     keys = list(figures)
-    assert keys[:5] == ["cpu", "cpu_cores", "cpu_cores_usable", "load_average_start", "bench_mode"]
+    assert keys[:6] == [
+        "cpu", "cpu_cores", "cpu_cores_usable", "blas", "load_average_start", "bench_mode",
+    ]  # fmt: skip
     assert figures["bench_mode"] == "quick" and figures["fake_trials"] == 4
     assert set(figures["bench_section_wall_s"]) == {"fake"} and figures["bench_wall_s"] >= 0
     assert bench.run_bench()["bench_mode"] == "full"
@@ -117,3 +120,6 @@ def test_planning_reports_reachability_apart_from_time():
     assert figures["planning_wall_over_cpu"] > 0
     if figures["planning_planned"]:
         assert figures["planning_median_ik_plus_rrt_ms_planned"] > 0
+    if figures["planning_refused_by_reach_bound"] < 6:  # work counted past the bound
+        assert figures["planning_median_qp_solves_past_reach_bound"] > 0
+        assert figures["planning_median_collision_checks_past_reach_bound"] > 0

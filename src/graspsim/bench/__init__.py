@@ -9,9 +9,9 @@ two-worker ratio are wall time (each module says which).
 
 Sections (one module each, one concept each) return flat dicts of figures; :func:`run_bench`
 merges them in order, after the figures of the machine they were measured on
-(:func:`machine`: ``cpu``, ``cpu_cores``, the load average) and the run's ``bench_mode``, and
-before the wall seconds each section took. A section's keys are its own (no two sections share
-a key).
+(:func:`machine`: ``cpu``, ``cpu_cores``, ``blas``, the load average) and the run's
+``bench_mode``, and before the wall seconds each section took. A section's keys are its own
+(no two sections share a key).
 
 ``quick=True`` is the short run (``graspsim bench --quick``): fewer lift trials and labelled
 grasps per object, the same figures and the same fast-against-reference agreement, measured
@@ -59,9 +59,32 @@ def cpu_model(cpuinfo: Path = Path("/proc/cpuinfo")) -> str:
     return platform.processor() or platform.machine() or "unknown"
 
 
+def blas() -> str | None:
+    """numpy's BLAS as threadpoolctl sees it (library, version, kernel, threads), and any
+    environment variable that overrides it (``OPENBLAS_CORETYPE`` picks another CPU's kernels)."""
+    import numpy  # noqa: F401  (threadpoolctl sees the libraries loaded so far)
+
+    try:
+        from threadpoolctl import threadpool_info
+    except ImportError:
+        return None
+    pools = [pool for pool in threadpool_info() if pool.get("user_api") == "blas"]
+    text = ", ".join(
+        f"{pool.get('internal_api')} {pool.get('version')} {pool.get('architecture')}"
+        f" x{pool.get('num_threads')}"
+        for pool in pools
+    )
+    overrides = sorted(
+        f"{key}={value}"
+        for key, value in os.environ.items()
+        if key.startswith(("OPENBLAS_", "GOTO_", "MKL_")) or key == "OMP_NUM_THREADS"
+    )
+    return " ".join([text or "none", *overrides])
+
+
 def machine() -> dict[str, Any]:
     """Which machine the figures come from: CPU model, cores (and those this process may use),
-    the load average over the last minute when the run started."""
+    numpy's BLAS, the load average over the last minute when the run started."""
     try:
         usable = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
@@ -74,6 +97,7 @@ def machine() -> dict[str, Any]:
         "cpu": cpu_model(),
         "cpu_cores": os.cpu_count(),
         "cpu_cores_usable": usable,
+        "blas": blas(),
         "load_average_start": load,
     }
 
@@ -115,4 +139,4 @@ def run_bench(
     return figures
 
 
-__all__ = ["SECTIONS", "BenchProgress", "cpu_model", "machine", "run_bench"]
+__all__ = ["SECTIONS", "BenchProgress", "blas", "cpu_model", "machine", "run_bench"]

@@ -16,10 +16,14 @@ the reachable share is reported apart from the times (``planning_reachable_share
 ``planning_refused_by_reach_bound``), and the medians over all attempts (what ``execute``
 pays per candidate), over those past the reach bound, and over the planned ones.
 
-The baselines of the same run: the cost of one collision check (``mj_kinematics`` +
-``mj_collision`` of the scene) and of one IK iteration, and the median attempt past the reach
-bound in collision checks (``planning_attempt_in_collision_checks``), so a slow machine shows
-as such and the work per attempt can be compared between machines.
+The work per attempt does not depend on the machine: the QP solves (each one iteration of
+mink: the IK's starts, the tracked approach and lift, the action's check) and the collision
+checks (the same, and RRTConnect with its dense re-checks), whose medians past the reach
+bound are reported (``planning_median_qp_solves_past_reach_bound``,
+``planning_median_collision_checks_past_reach_bound``). The time is that work at this
+machine's unit costs, the baselines of the same run: one collision check (``mj_kinematics`` +
+``mj_collision`` of the scene at the ready pose) and one IK iteration, so a slow machine shows
+as such.
 """
 
 from __future__ import annotations
@@ -74,10 +78,12 @@ def run(
     per_attempt, past_bound, planned, total, ik, check, planning = [], [], [], [], [], [], []
     reasons: dict[str, int] = {}
     bounded = 0
+    iterations, checks = [], []
     wall = cpu = 0.0
     steps = len(grasps) + 1
     for index, pose in enumerate(grasps.poses):
         goal = grasp_world(world.start_object_pose_world(), pose)
+        steps_before, checks_before = planner.ik.steps, planner.checker.checks
         refused = not planner.ik.within_reach(
             pregrasp_world(goal, world.config.trial.pregrasp_distance_m)
         )
@@ -92,6 +98,8 @@ def run(
         bounded += refused
         if not refused:
             past_bound.append(per_attempt[-1])
+            iterations.append(planner.ik.steps - steps_before)
+            checks.append(planner.checker.checks - checks_before)
         if reason == "ok":
             planned.append(per_attempt[-1])
         total.append(per_attempt[-1] + stats.action_check_cpu_s)
@@ -108,6 +116,7 @@ def run(
     iteration_s = _per_call(lambda: planner.ik.track(target, READY, 0.01), 50)
     report(steps, steps, "baselines: one collision check, one IK iteration")
     ms = lambda values: round(1e3 * float(np.median(values)), 2) if values else None  # noqa: E731
+    median = lambda values: float(np.median(values)) if values else None  # noqa: E731
     attempts = len(per_attempt)
     return {
         "planning_object": record.name,
@@ -126,8 +135,7 @@ def run(
         "ik_median_ms": ms(ik),
         "ik_iteration_ms": round(iteration_s * 1e3, 3),
         "planning_collision_check_us": round(check_s * 1e6, 1),
-        "planning_attempt_in_collision_checks": (
-            round(float(np.median(past_bound)) / check_s) if past_bound and check_s > 0 else None
-        ),
+        "planning_median_qp_solves_past_reach_bound": median(iterations),
+        "planning_median_collision_checks_past_reach_bound": median(checks),
         "planning_wall_over_cpu": round(wall / cpu, 2) if cpu > 0 else None,
     }

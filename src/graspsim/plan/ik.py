@@ -122,6 +122,7 @@ class ArmIK:
         )
         self.posture = mink.PostureTask(robot_model, cost=self.settings.posture_cost)
         self._wrist_offset, self._shoulder, self._reach = _reach_bound(robot_model, self.group)
+        self.steps = 0  # QP solves so far (the unit of IK work, whatever the machine)
         velocities = {
             ROBOT + name: float(v) for name, v in zip(GROUP, self.group.velocity, strict=True)
         }
@@ -158,6 +159,7 @@ class ArmIK:
         return float(np.linalg.norm(wrist - (low + along * (high - low)))) <= self._reach
 
     def _step(self, dt: float) -> None:
+        self.steps += 1
         velocity = mink.solve_ik(
             self.configuration,
             [self.frame, self.posture],
