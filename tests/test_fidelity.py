@@ -100,7 +100,7 @@ def test_a_blocked_pour_is_not_simulated_at_fast_fidelity(can_worlds):
         lift = run_lift(world, top)
         result = ROLLOUTS["pour"](world, lift)
         assert result.verdict.reason == "blocked_opening"
-        assert ("particles_poured" in result.metrics) is simulated
+        assert result.metrics.simulated is simulated
 
 
 @pytest.mark.slow

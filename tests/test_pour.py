@@ -84,7 +84,7 @@ def test_the_planned_sense_keeps_the_palm_above_the_mouth():
         turn = pour._turn(yaw, sense * np.radians(DEFAULT.actions.aim_check_deg))
         grasp = world.data.site_xpos[world.grasp_site]
         approach_world = world.data.site_xmat[world.grasp_site].reshape(3, 3)[:, 2]
-        palm = turn.apply(-0.125 * approach_world)
+        palm = turn.apply(-world.gripper.palm_behind_grasp_m * approach_world)
         mouth = turn.apply(opening - grasp)
         assert palm[2] > mouth[2]
 
@@ -98,4 +98,4 @@ def test_a_dropped_pour_records_the_tilt_it_left_the_hand_at():
     lift = run_lift(world, _pose([0.143, 0, 0.080], across_up, -along))
     result = pour.run_pour(world, lift)
     assert result.verdict.reason == "dropped"
-    assert 0 < result.metrics["drop_tilt_deg"] < result.metrics["tilt_deg"] + 1e-6
+    assert 0 < result.metrics.drop_tilt_deg < result.metrics.tilt_deg + 1e-6

@@ -127,6 +127,10 @@ class ActionConfig:
     mouth_inset_m: float = 0.002  # the mouth's cylinder: inner radius less this
     clearance_height_m: float = 0.10
     aim_check_deg: float = 120.0  # tilt at which the palm must stand above the mouth
+    aim_tie_m: float = 0.005  # palm heights of the two senses this close: the mouth leads
+    pour_rim_clearance_m: float = 0.03  # the lowest point rises this far above the glass rim
+    off_centre_mouth_fraction: float = 0.5  # of the inner radius: a can's mouth tips first
+    vertical_closing_sin: float = 0.3  # closing axis this near vertical: tip about world x
     # push / pull
     slide_distance_m: float = 0.15
     slide_duration_s: float = 1.5

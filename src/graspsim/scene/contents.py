@@ -43,8 +43,7 @@ class Contents:
 
 
 def particle_radius(record: ObjectRecord, config: ContentsConfig) -> float:
-    assert record.opening is not None
-    radius = config.radius_fraction * record.opening.inner_radius_m
+    radius = config.radius_fraction * record.require_opening().inner_radius_m
     return float(np.clip(radius, config.min_radius_m, config.max_radius_m))
 
 
@@ -98,10 +97,10 @@ def place_contents(record: ObjectRecord, config: ContentsConfig, count: int) -> 
 def spill_tilt_deg(record: ObjectRecord, contents: Contents) -> float:
     """The tilt at which the fill's surface would reach the rim: ``atan((h_rim - h_fill) / R)``
     with ``h_fill`` the top of the highest particle and ``R`` the opening's inner radius."""
-    assert record.opening is not None
+    opening = record.require_opening()
     fill_top = float(contents.positions[:, 2].max()) + contents.radius_m
-    rim = float(record.opening.center_m[2])
-    return float(np.degrees(np.arctan2(rim - fill_top, record.opening.inner_radius_m)))
+    rim = float(opening.center_m[2])
+    return float(np.degrees(np.arctan2(rim - fill_top, opening.inner_radius_m)))
 
 
 def rigid_load(record: ObjectRecord, contents: Contents) -> tuple[float, np.ndarray, np.ndarray]:

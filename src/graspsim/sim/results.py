@@ -108,10 +108,7 @@ class ActionResult:
     def to_dict(self, lift: LiftResult | None = None) -> dict[str, Any]:
         """``{"valid", "reason", "metrics"}``; with ``lift``, the metrics of a simulated action
         also carry the strict lift's outcome and the steps simulated."""
-        if isinstance(self.metrics, dict):  # transitional: pour's metrics become typed next
-            metrics = dict(self.metrics)
-        else:
-            metrics = {} if self.metrics is None else self.metrics.to_dict()
+        metrics = {} if self.metrics is None else self.metrics.to_dict()
         if self.metrics is not None and lift is not None:
             metrics.update(lift.strict_metrics(), simulated_steps=self.simulated_steps)
         return {**self.verdict.to_dict(), "metrics": metrics}

@@ -264,7 +264,7 @@ def horizontal_direction(vector: np.ndarray, fallback: np.ndarray, min_norm: flo
     return flat / norm if norm >= min_norm else np.asarray(fallback, dtype=float)
 
 
-def travel_time(distance_m: float, speed_m_s: float, minimum_s: float = 0.3) -> float:
+def travel_time(distance_m: float, speed_m_s: float, minimum_s: float) -> float:
     """Seconds for a minimum-jerk move whose mean speed is ``speed_m_s``."""
     return max(minimum_s, abs(distance_m) / speed_m_s)
 

@@ -35,18 +35,18 @@ Criteria, in order:
 from __future__ import annotations
 
 import functools
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from graspsim.assets.gripper import PALM_BEHIND_GRASP_M
 from graspsim.assets.objects import get_object
 from graspsim.scene import TABLE_TOP_Z, TARGET_GLASS_CENTER
+from graspsim.scene.hand_world import TrialWorld
 from graspsim.scene.kitchen import TARGET_GLASS_OBJECT
 from graspsim.sim.actions.base import (
     Action,
     ActionPlan,
-    ActionResult,
     HandWorld,
     TickCallback,
     Trace,
@@ -57,22 +57,36 @@ from graspsim.sim.actions.base import (
     rounded,
     travel_time,
 )
-from graspsim.sim.judge import Verdict
-from graspsim.sim.trial import LiftResult
+from graspsim.sim.results import ActionResult, LiftResult, Metrics, Verdict
+
+
+@dataclass
+class PourMetrics(Metrics):
+    """What a pour measured; None where it was not simulated (a blocked mouth at ``fast``)."""
+
+    blocked_opening: bool
+    opening_intrusion_m: float  # depth of the deepest gripper point in the mouth's cylinder
+    mirrored: bool  # tipped in the sense opposite to the planned one
+    simulated: bool = True
+    tilt_deg: float | None = None  # the most the object tilted
+    particles: int | None = None
+    particles_poured: int | None = None  # in the glass at the end
+    particles_spilled: int | None = None  # out of the object, not in the glass
+    poured_fraction: float | None = None
+    held: bool | None = None  # both pads on it at the end
+    drop_tilt_deg: float | None = None  # the tilt it left the pads at (NaN: still held)
 
 
 @functools.cache
 def target_glass() -> tuple[float, float]:
     """(inner radius, rim height above the table) of the target glass, from its record."""
-    record = get_object(TARGET_GLASS_OBJECT)
-    assert record.opening is not None
-    return record.opening.inner_radius_m, record.opening.center_m[2]
+    opening = get_object(TARGET_GLASS_OBJECT).require_opening()
+    return opening.inner_radius_m, opening.center_m[2]
 
 
 def opening_world(world: HandWorld) -> tuple[np.ndarray, np.ndarray]:
     """The opening's centre and normal in world, in the current state."""
-    opening = world.record.opening
-    assert opening is not None
+    opening = world.record.require_opening()
     transform = world.object_pose_world()
     centre = transform[:3, :3] @ np.asarray(opening.center_m) + transform[:3, 3]
     return centre, transform[:3, :3] @ np.asarray(opening.normal)
@@ -96,8 +110,7 @@ def gripper_points_object_frame(world: HandWorld, per_axis: int = 5) -> np.ndarr
 def _mouth_coordinates(world: HandWorld, inset_m: float) -> tuple[np.ndarray, np.ndarray, float]:
     """Gripper points in the mouth's cylinder coordinates: (along the normal from the rim
     plane, radial distance from the axis, the cylinder's radius)."""
-    opening = world.record.opening
-    assert opening is not None
+    opening = world.record.require_opening()
     points = gripper_points_object_frame(world)
     axis = np.asarray(opening.normal)
     relative = points - np.asarray(opening.center_m)
@@ -140,15 +153,16 @@ def tilt_axis(world: HandWorld, opening: np.ndarray) -> np.ndarray:
     about the closing axis itself would leave its weight to the pads' torsional friction, and it
     would turn in the grip.
     """
-    assert world.record.opening is not None
+    settings = world.config.actions
     offset = opening - world.data.xipos[world.object_body]
     offset[2] = 0.0
-    if np.linalg.norm(offset) > 0.5 * world.record.opening.inner_radius_m:
+    inner_radius = world.record.require_opening().inner_radius_m
+    if np.linalg.norm(offset) > settings.off_centre_mouth_fraction * inner_radius:
         axis = np.cross(offset, [0.0, 0.0, 1.0])
     else:
         closing = world.data.site_xmat[world.grasp_site].reshape(3, 3)[:, 0]
         axis = np.cross(closing, [0.0, 0.0, 1.0])
-        if np.linalg.norm(axis) < 0.3:  # closing nearly vertical: any horizontal axis will do
+        if np.linalg.norm(axis) < settings.vertical_closing_sin:  # any horizontal axis will do
             axis = np.array([1.0, 0.0, 0.0])
     return axis / np.linalg.norm(axis)
 
@@ -162,19 +176,20 @@ def tilt_sense(world: HandWorld, yaw: float, opening: np.ndarray, check_deg: flo
     """+1 or -1: the sense of the tilt about world x that keeps the palm above the mouth.
 
     Both senses are evaluated at ``check_deg`` of tilt, rotating the mouth ``o`` and the palm
-    ``h = g - PALM_BEHIND_GRASP_M a`` (``a`` the approach axis) about the grasp point ``g``; the
-    sense with the larger ``h_z - o_z`` wins. On a tie (within 5 mm: the hand rolls about its
-    own approach axis) the mouth-leading sense wins, the one that lowers the mouth first.
+    ``h = g - p a`` (``a`` the approach axis, ``p`` the hand's ``palm_behind_grasp_m``) about
+    the grasp point ``g``; the sense with the larger ``h_z - o_z`` wins. On a tie (within
+    ``aim_tie_m``: the hand rolls about its own approach axis) the mouth-leading sense wins, the
+    one that lowers the mouth first.
     """
     grasp = world.data.site_xpos[world.grasp_site]
     approach = world.data.site_xmat[world.grasp_site].reshape(3, 3)[:, 2]
-    palm = -PALM_BEHIND_GRASP_M * approach
+    palm = -world.gripper.palm_behind_grasp_m * approach
     mouth = opening - grasp
     clearance = {}
     for sense in (1.0, -1.0):
         turn = _turn(yaw, sense * np.radians(check_deg))
         clearance[sense] = turn.apply(palm)[2] - turn.apply(mouth)[2]
-    if abs(clearance[1.0] - clearance[-1.0]) > 0.005:
+    if abs(clearance[1.0] - clearance[-1.0]) > world.config.actions.aim_tie_m:
         return max(clearance, key=clearance.get)
     lowered = {sense: _turn(yaw, sense * np.radians(check_deg)).apply(mouth)[2]
                for sense in (1.0, -1.0)}  # fmt: skip
@@ -207,14 +222,15 @@ def plan_pour(world: HandWorld, lift: LiftResult, mirrored: bool = False) -> Act
     target_opening = TARGET_GLASS_CENTER + [0, 0, rim_height + settings.pour_height_above_rim_m]
     grasp_end = target_opening - turn.apply(opening - grasp)
     # Rise so the lowest point clears the glass rim (and the tilted object stays above it).
-    clearance = rim_height + 0.03 - lowest_point_height(world)
+    clearance = rim_height + settings.pour_rim_clearance_m - lowest_point_height(world)
     rise = max(0.0, clearance, grasp_end[2] - grasp[2])
-    speed = settings.move_speed_m_s
-    schedule.move(np.array([0, 0, rise, 0, 0, 0]), travel_time(rise, speed))
+    speed, shortest = settings.move_speed_m_s, settings.min_move_s
+    schedule.move(np.array([0, 0, rise, 0, 0, 0]), travel_time(rise, speed, shortest))
     travel = np.zeros(6)
     travel[:2] = grasp_end[:2] - grasp[:2]
     travel[5] = yaw  # turn the tilt axis onto world x on the way
-    schedule.move(travel, travel_time(float(np.linalg.norm(travel[:2])), speed))
+    across = float(np.linalg.norm(travel[:2]))
+    schedule.move(travel, travel_time(across, speed, shortest))
     plan.mark("tilt")
     plan.mark("contents_on")  # upright and still until here: the contents only ride along
     tilt_move = np.zeros(6)
@@ -267,22 +283,22 @@ def judge_pour(trace: Trace, plan: ActionPlan, world: HandWorld) -> ActionResult
     tilts = trace.tilt_deg()
     kept = np.flatnonzero(held)
     drop_tick = (kept[-1] + 1 if len(kept) else 0) if not held[-1] else None
-    metrics = {
-        "tilt_deg": rounded(tilts.max(), 2),
-        "particles": n,
-        "particles_poured": poured,
-        "particles_spilled": int(trace.particles_out[-1]) - poured,
-        "poured_fraction": rounded(fraction, 3),
-        "blocked_opening": bool(plan.info["blocked"]),
-        "opening_intrusion_m": rounded(plan.info["intrusion"], 5),
-        "mirrored": bool(plan.info["mirrored"]),
-        "held": bool(held[-1]),
+    metrics = PourMetrics(
+        blocked_opening=bool(plan.info["blocked"]),
+        opening_intrusion_m=rounded(plan.info["intrusion"], 5),
+        mirrored=bool(plan.info["mirrored"]),
+        tilt_deg=rounded(tilts.max(), 2),
+        particles=n,
+        particles_poured=poured,
+        particles_spilled=int(trace.particles_out[-1]) - poured,
+        poured_fraction=rounded(fraction, 3),
+        held=bool(held[-1]),
         # the tilt from which on the pads never again both held it (NaN: still held at the end)
-        "drop_tilt_deg": float("nan") if drop_tick is None else rounded(tilts[drop_tick], 2),
-    }
-    if metrics["blocked_opening"]:
+        drop_tilt_deg=float("nan") if drop_tick is None else rounded(tilts[drop_tick], 2),
+    )
+    if metrics.blocked_opening:
         return ActionResult(Verdict(False, "blocked_opening"), metrics)
-    if not metrics["held"]:
+    if not metrics.held:
         return ActionResult(Verdict(False, "dropped"), metrics)
     if fraction < settings.pour_min_fraction:
         return ActionResult(Verdict(False, "missed_target"), metrics)
@@ -290,11 +306,12 @@ def judge_pour(trace: Trace, plan: ActionPlan, world: HandWorld) -> ActionResult
 
 
 def run_pour(
-    world: HandWorld, lift: LiftResult, on_tick: TickCallback | None = None
+    world: TrialWorld, lift: LiftResult, on_tick: TickCallback | None = None
 ) -> ActionResult:
-    """Pour in the planned sense; if that misses the glass, once more in the mirrored sense."""
+    """Pour in the planned sense; if that misses the glass, once more in the mirrored sense
+    (the result counts the steps of both)."""
     if world.record.opening is None:
-        return ActionResult(Verdict(False, "no_opening"), {})
+        return ActionResult(Verdict(False, "no_opening"))
     if world.config.fidelity == "fast":
         restore_lifted(world, lift)
         settings = world.config.actions
@@ -303,14 +320,17 @@ def run_pour(
             intrusion = opening_intrusion(
                 world, settings.mouth_inset_m, settings.clearance_height_m
             )
-            metrics = {"blocked_opening": True, "opening_intrusion_m": rounded(intrusion, 5),
-                       "mirrored": False, "simulated": False}  # fmt: skip
+            metrics = PourMetrics(
+                blocked_opening=True, opening_intrusion_m=rounded(intrusion, 5), mirrored=False,
+                simulated=False,
+            )  # fmt: skip
             return ActionResult(Verdict(False, "blocked_opening"), metrics)
     result = rollout_and_judge(plan_pour, judge_pour, world, lift, on_tick)
     if result.verdict.reason != "missed_target":
         return result
     mirrored = functools.partial(plan_pour, mirrored=True)
-    return rollout_and_judge(mirrored, judge_pour, world, lift, on_tick)
+    again = rollout_and_judge(mirrored, judge_pour, world, lift, on_tick)
+    return replace(again, simulated_steps=result.simulated_steps + again.simulated_steps)
 
 
 POUR = Action("pour", plan_pour, judge_pour, run=run_pour)
