@@ -114,8 +114,18 @@ def test_bench_planning_section(capsys):
     assert main(argv) == 0
     figures = json.loads(capsys.readouterr().out)
     assert figures["planning_attempts"] == 6 and figures["planning_action"] == "clean"
-    assert sum(figures["planning_reasons"].values()) == 6
-    assert figures["planning_median_ik_plus_rrt_ms_per_attempt"] >= 0
+    reasons = figures["planning_reasons"]
+    assert sum(reasons.values()) == 6 and figures["planning_planned"] == reasons.get("ok", 0)
+    # The timed attempts were made: some got past the reach bound, ran the IK, and took time.
+    past = 6 - figures["planning_refused_by_reach_bound"]
+    assert past > 0, reasons
+    assert figures["planning_median_ik_plus_rrt_ms_past_reach_bound"] > 0
+    assert figures["planning_median_qp_solves_past_reach_bound"] > 0
+    per_attempt = figures["planning_median_ik_plus_rrt_ms_per_attempt"]
+    if 2 * past > 6:  # the median attempt is one past the bound (refused ones take microseconds)
+        assert per_attempt > 0
+    # Per attempt, the time with the action's check is the IK and RRT time and more.
+    assert figures["planning_median_with_action_check_ms_per_attempt"] >= per_attempt
     assert figures["planning_collision_check_us"] > 0 and figures["ik_iteration_ms"] > 0
 
 
