@@ -40,13 +40,69 @@ def test_builtin_is_watertight_and_mass_is_density_times_volume(name):
     assert (record.family in CONTAINER_FAMILIES) == (record.opening is not None)
 
 
+# A rebuild of a built-in is compared with what ships by its shape, never by its bytes: geometry
+# libraries triangulate the same boolean union differently (manifold3d 4.0 merges coplanar
+# faces that 3.5 leaves split), which changes the content key and the STL but not the object.
+# The shipped assets are the source of truth; each tolerance is far above the float noise of a
+# rebuild (the STL stores float32: ~1e-8 m) and far below a change that matters. Measured over
+# the 22 built-ins with manifold3d 3.5.5 and 4.0.0 (docs/install.md): volumes at most 9e-8
+# apart (relative), bounds 1.2e-8 m, surfaces 1.2e-8 m (Hausdorff), hull counts 4 (31 vs 27).
+
+# Mass is density x volume (checked to 1e-4 above); a 3 mm wall 0.1 mm thicker is already +3 %.
+VOLUME_REL_TOL = 1e-4
+# 10 um on every side of the box: the extents, and the object frame (bottom centre at origin).
+BOUNDS_TOL_M = 1e-5
+# 0.1 mm: a fifth of the 0.5 mm the pads sink into what they squeeze.
+HAUSDORFF_TOL_M = 1e-4
+# CoACD's count moves with the tessellation of the same surface (a jug: 31 or 27 hulls); another
+# shape or other decomposition parameters move it further.
+HULL_COUNT_REL_TOL = 0.25
+SURFACE_SAMPLES = 20_000  # plus every vertex: the extreme points and sharp edges
+
+
+def _one_sided_distance(a: trimesh.Trimesh, b: trimesh.Trimesh) -> float:
+    """The largest distance from ``a``'s surface (its vertices and samples) to ``b``'s."""
+    import igl
+
+    samples, _ = trimesh.sample.sample_surface(a, SURFACE_SAMPLES, seed=0)
+    points = np.concatenate([np.asarray(a.vertices, dtype=float), samples])
+    squared, _, _ = igl.point_mesh_squared_distance(
+        points, np.asarray(b.vertices, dtype=float), np.asarray(b.faces, dtype=np.int64)
+    )
+    return float(np.sqrt(squared.max()))
+
+
+def hausdorff_m(a: trimesh.Trimesh, b: trimesh.Trimesh) -> float:
+    """Symmetric Hausdorff distance between two surfaces, from dense samples of each."""
+    return max(_one_sided_distance(a, b), _one_sided_distance(b, a))
+
+
+@pytest.mark.slow  # CoACD runs (10-20 s an object) where the geometry library is not the lock's
 @pytest.mark.parametrize("name", BUILTINS)
 def test_shipped_hulls_match_the_generator(name):
-    """The shipped decomposition is keyed by the mesh the generator makes today."""
+    """What the generator makes today is the shipped object: same volume, bounds and surface,
+    and a decomposition of as many hulls.
+
+    The decomposition is the one a rebuild (``build_builtin``) would use: the shipped hulls when
+    the content key matches (the lock's geometry library), else CoACD's of the rebuilt mesh.
+    """
     spec = next(s for s in families.BUILTIN_OBJECTS if s.name == name)
-    mesh = families.generate(spec).mesh
-    key = decomposition.mesh_key(mesh, DEFAULT.decomposition)
-    assert (get_object(name).folder / "hulls.key").read_text().strip() == key
+    record = get_object(name)
+    shipped = trimesh.load(record.mesh_path, force="mesh")
+    rebuilt = families.generate(spec).mesh
+    assert rebuilt.is_watertight and rebuilt.is_winding_consistent
+    volume = abs(rebuilt.volume - shipped.volume) / shipped.volume
+    assert volume <= VOLUME_REL_TOL, f"volumes {volume:.1e} apart (relative)"
+    bounds = float(np.abs(rebuilt.bounds - shipped.bounds).max())
+    assert bounds <= BOUNDS_TOL_M, f"bounding boxes {1000 * bounds:.3f} mm apart"
+    surface = hausdorff_m(rebuilt, shipped)
+    assert surface <= HAUSDORFF_TOL_M, f"surfaces {1000 * surface:.3f} mm apart (Hausdorff)"
+    hulls, _ = decomposition.cached_decomposition(
+        rebuilt, DEFAULT.decomposition, shipped=record.hulls_path
+    )
+    assert abs(len(hulls) - record.n_hulls) <= HULL_COUNT_REL_TOL * record.n_hulls, (
+        f"{len(hulls)} hulls, {record.n_hulls} shipped"
+    )
 
 
 def test_coke_can_is_a_330ml_can():
