@@ -11,6 +11,12 @@ must come to rest upright, and lifted by a canonical side grasp built from its m
 runs with fewer MCTS iterations and a coarser threshold here (``FAST_DECOMPOSITION``): the
 default parameters take 5 to 60 s a mesh, 160 s for the nine; the repair, the opening, the
 hollowing and the physics are the ones every import gets.
+
+Every side grasp approaches along +x, from the table's open -x side: the gripper starts 10 cm
+back along the approach with its palm 12.5 cm behind the pads, which from -y would put the palm
+inside the bin's wall (y = -0.25 to -0.24 m) and from +y into the target glass. The two pybullet mugs,
+whose handles point along +y, are imported turned a quarter turn about z (``TURNED``), handle
+along +x, away from the gripper.
 """
 
 from __future__ import annotations
@@ -26,7 +32,7 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from graspsim.assets import meshes, objects
-from graspsim.assets.objects import ImportRequest, add_user_object
+from graspsim.assets.mesh_import import ImportRequest, add_user_object
 from graspsim.cli import main
 from graspsim.config import DEFAULT
 from graspsim.errors import MeshError
@@ -42,24 +48,46 @@ FAST_DECOMPOSITION = replace(
         mcts_nodes=10, mcts_iterations=40, mcts_max_depth=2,
     ),
 )  # fmt: skip
-X, Y = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)
+X = (1.0, 0.0, 0.0)
+# The deepest any gripper geom may sink into anything during a lift: the pads sink ~0.5 mm into
+# what they squeeze; a palm that starts inside the bin's wall sinks 20 to 60 mm.
+MAX_PENETRATION_M = 0.003
 
 # file: (family, extra import options, repair method, per-part methods, approach, grasp height)
 REAL = {
     "robosuite_can.stl": ("can", {}, "none", ["kept"], X, 0.04),
     "robosuite_bottle.stl": (
-        "bottle", {}, "union", ["pymeshfix", "pymeshfix", "dropped"], Y, 0.06,
+        "bottle", {}, "union", ["pymeshfix", "pymeshfix", "dropped"], X, 0.06,
     ),
     "robosuite_milk.stl": ("jug", {"opening": "none"}, "none", ["kept"], X, 0.06),
     "robosuite_cereal.obj": ("other", {}, "none", ["kept"], X, 0.07),
     "robosuite_bread.obj": ("other", {}, "none", ["kept"], X, 0.045),
-    "pybullet_mug.obj": ("mug", {}, "union", ["kept", "pymeshfix"], Y, 0.05),
+    "pybullet_mug.obj": ("mug", {}, "union", ["kept", "pymeshfix"], X, 0.05),
     "pybullet_mug_col.obj": (
-        "mug", {}, "winding_number", ["kept"] + ["winding_number"] * 9, Y, 0.05,
+        "mug", {}, "winding_number", ["kept"] + ["winding_number"] * 9, X, 0.05,
     ),
     "metaworld_cup.stl": ("cup", {}, "union", ["pymeshfix", "kept"], X, 0.045),
     "metaworld_mug.stl": ("mug", {}, "none", ["kept"], X, 0.045),
 }  # fmt: skip
+TURNED = {"pybullet_mug.obj", "pybullet_mug_col.obj"}  # handle along +y in the file
+
+
+def turned(path: Path, folder: Path) -> Path:
+    """A copy of the OBJ file at ``path`` turned a quarter turn about z, (x, y) -> (y, -x).
+
+    Done on the text (coordinates swapped, one sign flipped), so no coordinate is rounded and
+    everything else in the file stays as it was.
+    """
+    lines = []
+    for line in path.read_text().splitlines(keepends=True):
+        head, *fields = line.split(" ")
+        if head in ("v", "vn"):
+            x, y, *rest = fields
+            line = " ".join([head, y, x[1:] if x.startswith("-") else "-" + x, *rest])
+        lines.append(line)
+    copy = folder / path.name
+    copy.write_text("".join(lines))
+    return copy
 
 
 def side_grasp(mesh: trimesh.Trimesh, approach, height_m: float) -> tuple[np.ndarray, float]:
@@ -115,9 +143,10 @@ def test_repair_closes_each_real_mesh(filename):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("filename", list(REAL))
-def test_real_mesh_imports_rests_upright_and_lifts(filename):
+def test_real_mesh_imports_rests_upright_and_lifts(filename, tmp_path):
     family, extra, method, _, approach, height = REAL[filename]
-    request = ImportRequest(DATA / filename, filename.split(".")[0], family, **extra)
+    path = turned(DATA / filename, tmp_path) if filename in TURNED else DATA / filename
+    request = ImportRequest(path, filename.split(".")[0], family, **extra)
     record, report = add_user_object(request, FAST_DECOMPOSITION)
     assert report["repair"]["method"] == method
     assert record.watertight and record.source == "user"
@@ -136,6 +165,8 @@ def test_real_mesh_imports_rests_upright_and_lifts(filename):
     assert width < 0.085  # the antipodal width limit, under the 90 mm opening
     lift = label_grasp(record, pose, "lift")["results"]["lift"]
     assert lift["valid"], f"{filename}: {lift['reason']} {lift['metrics']}"
+    # The approach started clear of the props: nothing but the squeeze sank into anything.
+    assert lift["metrics"]["max_penetration_m"] < MAX_PENETRATION_M, lift["metrics"]
 
 
 def test_the_cli_reports_each_part_of_a_real_mesh(capfd):
