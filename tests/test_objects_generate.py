@@ -9,13 +9,8 @@ import numpy as np
 import pytest
 
 from graspsim.assets import families
-from graspsim.assets.objects import (
-    GenerateRequest,
-    generate_user_objects,
-    generated_specs,
-    get_object,
-    list_objects,
-)
+from graspsim.assets.generated import GenerateRequest, generate_user_objects, generated_specs
+from graspsim.assets.objects import get_object, list_objects
 from graspsim.cli import main
 from graspsim.config import DEFAULT
 from graspsim.errors import InputError

@@ -54,7 +54,7 @@ def cmd_show(args: argparse.Namespace) -> int:
 
 
 def cmd_add(args: argparse.Namespace) -> int:
-    from graspsim.assets.objects import ImportRequest, add_user_object
+    from graspsim.assets.mesh_import import ImportRequest, add_user_object
 
     request = ImportRequest(
         mesh_path=Path(args.mesh),
@@ -93,7 +93,7 @@ def cmd_add(args: argparse.Namespace) -> int:
 def cmd_generate(args: argparse.Namespace) -> int:
     from rich.progress import Progress
 
-    from graspsim.assets.objects import GenerateRequest, generate_user_objects, generated_specs
+    from graspsim.assets.generated import GenerateRequest, generate_user_objects, generated_specs
 
     request = GenerateRequest(
         family=args.family,
@@ -138,7 +138,7 @@ def cmd_build(args: argparse.Namespace) -> int:
     from rich.progress import Progress
 
     from graspsim.assets import families
-    from graspsim.assets.objects import build_builtin
+    from graspsim.assets.builtins import build_builtin
 
     names = args.names or None
     total = len(names) if names else len(families.BUILTIN_OBJECTS)
