@@ -90,12 +90,14 @@ def test_label_an_unseen_object_and_verify_with_physics(models, capsys):
             "-n", "30", "--top", "2", "--verify", "--json"]  # fmt: skip
     result = _run(capsys, argv)
     assert result["object"] == "cup_small" and result["action"] == "lift"
-    assert len(result["grasps"]) <= 2
+    # A small cup has lift grasps and the vote passes some of the 30: the best 2 come back.
+    assert result["sampled"] > 0 and result["feasible"] >= 2, result
+    assert len(result["grasps"]) == 2
     scores = [g["score"] for g in result["grasps"]]
     assert scores == sorted(scores, reverse=True) and all(0 <= s <= 1 for s in scores)
     assert all(len(g["pose"]) == 7 and g["votes"] >= 2 for g in result["grasps"])
     verified = result["verified"]
-    assert verified["checked"] == len(result["grasps"])
+    assert verified["checked"] == len(result["grasps"]) > 0  # physics ran on each of them
     assert 0 <= verified["confirmed"] <= verified["checked"]
     assert verified["confirmed"] == sum(g["physics"]["valid"] for g in result["grasps"])
 
