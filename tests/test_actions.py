@@ -2,11 +2,95 @@
 
 Every label here is read off a physical rollout from the lifted snapshot; nothing is asserted
 about a rollout that did not run.
+
+Margins. A label that sits near its threshold, or that chaotic contact order decides, is decided
+by one machine's arithmetic: the pour of the can with its mouth towards the wrist ended ``ok``
+on an Intel Xeon and ``missed_target`` on an AMD EPYC. So no label is asserted here without the
+margin it was decided by. :data:`CRITERIA` names, for each (action, reason), the metrics of
+``results[action]["metrics"]`` its judge compared, their thresholds in :mod:`graspsim.config`,
+and the least margin (how far on the winning side) accepted, with why; the suite asserts the
+label *and* that margin, so a case that drifts towards its threshold fails loudly ("decided by
+0.3 mm only") instead of flipping silently on another CPU. Decisions a judge takes from a
+boolean with no metric are listed in :data:`ROBUST_BOOLEANS` with why they are robust. A label
+too thin for that is not asserted exactly: :data:`PERTURBED` asserts it through its success rate
+over seeded perturbations of the grasp pose.
+
+Measured 2026-12-17 on "AMD EPYC" (``grep -m1 'model name' /proc/cpuinfo``; 2 cores), MuJoCo
+4.0.1, numpy 2.4.6. Per (case, action): the criterion nearest its least margin (relative to
+that margin; every other criterion of the label lies further), as "metric side threshold,
+least margin", then "value (margin)" at fast and at reference. ``*``: too thin, asserted by
+PERTURBED instead. Lengths in m, angles in degrees. At fast, a blocked pour is decided before
+any motion (not simulated); at reference it is simulated and still decided by the geometry.
+
+    can around its body from the side
+      lift   slip_m <= 0.01, 0.002                    9.8e-05 (0.0099)      4.3e-05 (0.00996)
+      pour   poured_fraction >= 0.25, 0.15            0.312 (0.062) *       0.625 (0.375)
+      clean  bin_inset_m >= 0, 0.005                  0.01 (0.01)           0.01 (0.01)
+      serve  target_error_m <= 0.03, 0.01             2.4e-04 (0.0298)      3.0e-05 (0.03)
+      push   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
+      pull   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
+    can from the top, fingers across the lid
+      lift   slip_m <= 0.01, 0.002                    2.8e-04 (0.00973)     3.1e-04 (0.00969)
+      pour   opening_intrusion_m >= 0, 5.0e-04        9.6e-04 (9.6e-04)     9.9e-04 (9.9e-04)
+      clean  bin_inset_m >= 0, 0.005                  0.01 (0.01)           0.01 (0.01)
+    mug around its body
+      lift   slip_m <= 0.01, 0.002                    5.2e-04 (0.00948)     5.7e-04 (0.00943)
+      pour   poured_fraction >= 0.25, 0.15            1 (0.75)              0.844 (0.594)
+      push   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
+      pull   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
+    mug by its handle
+      lift   slip_m <= 0.01, 0.002                    0.00227 (0.00773)     0.00659 (0.00341)
+      pour   poured_fraction >= 0.25, 0.15            1 (0.75)              1 (0.75)
+    mug from the top across its rim
+      lift   slip_m <= 0.01, 0.002                    6.3e-04 (0.00937)     8.7e-04 (0.00913)
+      pour   opening_intrusion_m >= 0, 5.0e-04        0.0343 (0.0343)       0.0345 (0.0345)
+    glass around its body
+      lift   rotation_deg <= 15, 3                    0.067 (14.9)          0.111 (14.9)
+      pour   poured_fraction >= 0.25, 0.15            0.812 (0.562)         0.75 (0.5)
+      clean  bin_inset_m >= 0, 0.005                  0.01 (0.01)           0.01 (0.01)
+      push   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
+      pull   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
+    small pan by its long handle
+      lift   slip_m <= 0.01, 0.002                    0.00707 (0.00293)     0.00707 (0.00293)
+      pull   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
+      push   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
+      clean  bin_inset_m >= 0, 0.005                  0.0161 (0.0161)       0.0161 (0.0161)
+    frying pan by its long handle
+      lift   slip_m >= 0.01, 0.002                    0.0454 (0.0354)       0.0454 (0.0354)
+      pull   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
+    bowl pinched at its rim
+      lift   approach_rotation_deg <= 5, 1            0.001 (5)             0.001 (5)
+      clean  bin_inset_m >= 0, 0.005                  0.01 (0.01)           0.01 (0.01)
+      push   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
+      pull   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
+      pour   opening_intrusion_m >= 0, 5.0e-04        0.0174 (0.0174)       0.0174 (0.0174)
+    small cup from the side, pads just above the rim
+      lift   slip_m <= 0.01, 0.002                    9.2e-05 (0.00991)     9.2e-05 (0.00991)
+      pour   poured_fraction >= 0.25, 0.15            1 (0.75)              1 (0.75)
+    can from the side, mouth towards the wrist
+      lift   slip_m <= 0.01, 0.002                    9.2e-05 (0.00991)     4.2e-05 (0.00996)
+      pour   poured_fraction >= 0.25, 0.15            0.25 (0) *            0 (-0.25) *, mirrored
+    jug by its handle
+      lift   closed_width_m >= 0.001, 0.005           0.0158 (0.0148)       0.016 (0.015)
+      pour   poured_fraction >= 0.25, 0.15            0.812 (0.562)         0.938 (0.688)
+      clean  bin_inset_m >= 0, 0.005                  0.0131 (0.0131)       0.01 (0.01)
+    mug pinched at its rim, a finger in the mouth
+      lift   closed_width_m >= 0.001, 0.005           0.0143 (0.0133)       0.0145 (0.0135)
+      pour   opening_intrusion_m >= 0, 5.0e-04        0.0258 (0.0258)       0.0259 (0.0259)
+      clean  bin_inset_m >= 0, 0.005                  0.01 (0.01)           0.01 (0.01)
+    plate at its rim
+      pour   no_opening no_opening (no metric: ROBUST_BOOLEANS)
+
+The thinnest margins asserted exactly: the can's lid grasp blocks the mouth by 0.96 mm (fast)
+and 0.99 mm (reference), a gripper point 6.0 mm from the axis of the 7.0 mm cylinder: geometry,
+twice the 0.5 mm least (the lift slips 0.3 mm); the small pan's slip, 7.1 mm of the 10 (2.9 mm
+clear of it, 2 mm least); the mug-by-handle's slip at reference, 6.6 mm (3.4 mm clear).
 """
 
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -14,10 +98,12 @@ from scipy.spatial.transform import Rotation
 
 from graspsim.assets.families import BUILTIN_OBJECTS
 from graspsim.assets.objects import get_object
-from graspsim.config import DEFAULT
+from graspsim.config import DEFAULT, Config
 from graspsim.errors import InputError
 from graspsim.sampling import sample_grasps
 from graspsim.sampling.antipodal import frame_from_axes
+from graspsim.scene import BIN_CENTER
+from graspsim.scene.kitchen import BIN_HALF_SIZE
 from graspsim.sim.judge import HELD_REASONS
 from graspsim.sim.label import label_grasp, parse_actions
 
@@ -113,14 +199,214 @@ SANITY = {
 }  # fmt: skip
 
 
+BELOW, ABOVE = "<=", ">="  # the side of its threshold on which a metric gives the label
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """A metric a judge compares with a threshold, and the least margin this suite accepts."""
+
+    metric: str
+    threshold: str | float  # "section.field" of graspsim.config.Config, "a*b", or a number
+    side: str  # BELOW or ABOVE: where the metric lies for the label being checked
+    minimum: float  # least margin on that side, in the metric's unit
+    why: str
+
+    def limit(self, config: Config) -> float:
+        if not isinstance(self.threshold, str):
+            return float(self.threshold)
+        value = 1.0
+        for name in self.threshold.split("*"):
+            section, field = name.split(".")
+            value *= getattr(getattr(config, section), field)
+        return value
+
+    def margin(self, value: float, config: Config) -> float:
+        limit = self.limit(config)
+        return limit - value if self.side == BELOW else value - limit
+
+
+# fmt: off
+SLIP = Criterion("slip_m", "lift.max_slip_m", BELOW, 0.002,
+                 "2 mm: a fifth of the 1 cm; the pads' micro-slip differs by tenths of a mm")
+TURN = Criterion("rotation_deg", "lift.max_rotation_deg", BELOW, 3.0, "a fifth of the 15 deg")
+# What makes a lift *held* short of its slip and turn (the gate of every action).
+LIFT_GATE = (
+    Criterion("approach_shift_m", "lift.max_approach_shift_m", BELOW, 0.001,
+              "a fifth of the 5 mm; hand-placed grasps start clear of the object (0 here)"),
+    Criterion("approach_rotation_deg", "lift.max_approach_rotation_deg", BELOW, 1.0,
+              "a fifth of the 5 deg"),
+    Criterion("closed_width_m", "lift.min_width_m", ABOVE, 0.005,
+              "the thinnest thing pinched here, a 12 mm handle, is 11 mm clear of it"),
+)
+# The mouth's cylinder is geometry of the lifted grasp, not chaos: between machines it moves
+# only with the lift's slip (sub-millimetre in every case below but the bowl's, whose
+# intrusion is 17 mm), and the two fidelities, whose lifts differ more than two CPUs do,
+# agree on it within 0.2 mm.
+INTRUSION_MM = 0.0005
+# Particles go in or out one by one, in an order chaos decides: under 1 mm / 1 deg
+# perturbations of the can's side grasp the poured fraction spreads with a standard
+# deviation of 0.09 (fast) and 0.07 (reference), so 0.15, about two of them, is the least.
+FRACTION = Criterion("poured_fraction", "actions.pour_min_fraction", ABOVE, 0.15,
+                     "2 standard deviations of the chaotic spread (0.07-0.09)")
+SLIDE = (
+    Criterion("gripper_table_contacts", 0, BELOW, 0,
+              "a count that tolerates none: 0 is as far as it goes (see ROBUST_BOOLEANS)"),
+    Criterion("tracking_error_m", "actions.max_tracking_error_m", BELOW, 0.005,
+              "a quarter of the 2 cm"),
+    Criterion("tilt_deg", "actions.max_tilt_deg", BELOW, 3.0, "a fifth of the 15 deg"),
+    Criterion("table_contact_fraction", "actions.min_table_contact_fraction", ABOVE, 0.05,
+              "half the 10 % of ticks it may spend off the table"),
+    Criterion("object_travel_m", "actions.min_travel_fraction*actions.slide_distance_m", ABOVE,
+              0.01, "1 cm of the 3 cm between 12 and 15 cm"),
+)
+# (action, reason) -> the criteria that decided it; "held" is the gate of the actions
+# (ok, slipped or rotated). Every criterion of a valid label decided it.
+CRITERIA: dict[tuple[str, str], tuple[Criterion, ...]] = {
+    ("lift", "ok"): (*LIFT_GATE, SLIP, TURN),
+    ("lift", "held"): LIFT_GATE,
+    ("lift", "slipped"): (dataclasses.replace(SLIP, side=ABOVE),),
+    ("lift", "rotated"): (dataclasses.replace(TURN, side=ABOVE),),
+    ("pour", "ok"): (
+        Criterion("opening_intrusion_m", 0.0, BELOW, INTRUSION_MM,
+                  "0.5 mm: geometry, moved between machines only by the lift's slip"),
+        FRACTION,
+    ),
+    ("pour", "blocked_opening"): (
+        Criterion("opening_intrusion_m", 0.0, ABOVE, INTRUSION_MM,
+                  "0.5 mm: geometry, moved between machines only by the lift's slip"),
+    ),
+    ("pour", "no_opening"): (),  # a property of the object (ROBUST_BOOLEANS)
+    ("clean", "ok"): (
+        Criterion("bin_inset_m", 0.0, ABOVE, 0.005,
+                  "from final_position_m: an object lying in the bin sits on its 10 mm floor"),
+    ),
+    ("serve", "ok"): (
+        Criterion("particles_spilled", "actions.serve_max_spilled", BELOW, 0,
+                  "a count that tolerates none: 0 is as far as it goes (see ROBUST_BOOLEANS)"),
+        Criterion("tilt_deg", "actions.serve_max_tilt_deg", BELOW, 2.0, "a fifth of the 10 deg"),
+        Criterion("target_error_m", "actions.serve_max_target_error_m", BELOW, 0.01,
+                  "a third of the 3 cm"),
+        Criterion("drag_m", "actions.serve_max_drag_m", BELOW, 0.003, "a third of the 1 cm"),
+    ),
+    ("push", "ok"): SLIDE,
+    ("pull", "ok"): SLIDE,
+}
+# fmt: on
+
+# Decisions a judge takes from a boolean (or a zero-tolerance count) with no distance to read,
+# and why no machine's arithmetic can tip them.
+ROBUST_BOOLEANS = {
+    "lift object_in_gripper, pour held, serve/clean held on arrival": (
+        "both pads touch the object: a held object is pressed by two 16 N pads, a lost one is"
+        " centimetres away (lost_distance_m 3 cm); there is no state near the boundary"
+    ),
+    "pour no_opening": "a property of the object's record (a plate has none), not of physics",
+    "clean released": (
+        "no gripper geom touches it after the fingers opened fully and the hand withdrew 10 cm"
+    ),
+    "serve particles_spilled = 0": (
+        "the fill lies at the bottom, below the rim or the can's lid, and the carry accelerates"
+        " gently (1.5 s for 30 cm): no particle comes near the mouth; the count is the same"
+        " at 32 and 64 particles (test_labels_do_not_change_when_the_particle_count_doubles)"
+    ),
+    "push/pull gripper_table_contacts = 0": (
+        "the slides set the object down by its own lowest point, so the fingers stay as high"
+        " above the table as the grasp is above the object's bottom (centimetres here)"
+    ),
+}
+
+# (case, action) -> {fidelity: least valid of PERTURBATIONS perturbed grasps}: labels too
+# thin to assert exactly at that fidelity, asserted by their success rate instead
+# (test_thin_labels_by_their_success_rate_under_perturbation). Measured here (AMD EPYC,
+# 2026-12-17), valid of the 8 the test draws / of the first 16 of the same seed:
+#
+# - the can's side grasp, mouth away from the wrist, at fast (0.312 poured: one particle of 16
+#   over the 0.25): 8 of 8 / 16 of 16, poured 0.25 to 0.625 (mean 0.44, s.d. 0.09); at
+#   reference (0.625, asserted exactly) 16 of 16, 0.44 to 0.69 (mean 0.59, s.d. 0.07).
+#   Asserted: at least 6 of 8.
+# - the can's side grasp, mouth towards the wrist: a coin flip at either fidelity. Fast 4 of 8
+#   / 7 of 16, reference 3 of 8 / 8 of 16; a valid pour lands right at the threshold (4 or 5
+#   of 16 particles, 8 to 12 of 32), an invalid one misses in both senses (0 poured, mirrored).
+#   The exact label is one machine's draw (ok on the Xeon, missed_target here, at reference).
+#   Asserted: at least 1 of 8 (with p = 15/32, 8 misses in a row come 6 times in 1000), and
+#   never a reason other than ok or missed_target: the can stays held and the mouth clear.
+PERTURBED: dict[tuple[str, str], dict[str, int]] = {
+    ("can around its body from the side", "pour"): {"fast": 6},
+    ("can from the side, mouth towards the wrist", "pour"): {"fast": 1, "reference": 1},
+}
+# The reasons a perturbed pour may give: dropped and blocked_opening are decided with margin
+# for these grasps (held throughout, the pads 36 mm off the mouth's cylinder).
+PERTURBED_REASONS = {"pour": {"ok", "missed_target"}}
+PERTURBATIONS = 8
+PERTURBATION_SEED = 9
+POSITION_SIGMA_M = 0.001  # per axis, object frame
+ROTATION_SIGMA_DEG = 1.0  # per axis of the grasp frame
+
+
+def _perturbed(pose, count: int = PERTURBATIONS, seed: int = PERTURBATION_SEED) -> list:
+    """``count`` grasps around ``pose``: shifted by N(0, 1 mm) per axis, turned by N(0, 1 deg)
+    about each axis of the grasp frame; child ``i`` of ``SeedSequence(seed)`` draws grasp
+    ``i`` (so the first 8 of 16 are the 8)."""
+    pose = np.asarray(pose, dtype=float)
+    poses = []
+    for child in np.random.SeedSequence(seed).spawn(count):
+        rng = np.random.default_rng(child)
+        position = pose[:3] + rng.normal(0.0, POSITION_SIGMA_M, 3)
+        turn = Rotation.from_rotvec(np.radians(rng.normal(0.0, ROTATION_SIGMA_DEG, 3)))
+        rotation = Rotation.from_quat(pose[3:]) * turn
+        poses.append(np.concatenate([position, rotation.as_quat()]))
+    return poses
+
+
+def _results(name, pose, actions, config=DEFAULT) -> dict:
+    """``{action: {"valid", "reason", "metrics"}}``, ``lift`` first (only the lift if none)."""
+    return label_grasp(name, pose, ",".join(actions) or "lift", config=config)["results"]
+
+
 def _labels(name, pose, actions, config=DEFAULT):
-    result = label_grasp(name, pose, ",".join(actions), config=config)["results"]
+    result = _results(name, pose, actions, config)
     return {action: (entry["valid"], entry["reason"]) for action, entry in result.items()}
 
 
-def _check(labels, expected):
+def _metrics(action: str, metrics: dict) -> dict:
+    """The judge's metrics, with ``bin_inset_m`` for clean: how far inside the bin's walls,
+    above its floor and below its rim the object's final position lies (>= 0: in the bin)."""
+    metrics = dict(metrics)
+    if action == "clean" and "final_position_m" in metrics:
+        offset = np.asarray(metrics["final_position_m"]) - BIN_CENTER
+        hx, hy, hz = BIN_HALF_SIZE
+        metrics["bin_inset_m"] = float(
+            min(hx - abs(offset[0]), hy - abs(offset[1]), offset[2], 2 * hz - offset[2])
+        )
+    return metrics
+
+
+def margins(action: str, want, entry: dict, config: Config = DEFAULT) -> list[tuple]:
+    """``[(criterion, value, margin)]`` of the label ``entry`` got, read as ``want`` (SANITY's
+    expectation: "held" reads a lift by its gate)."""
+    key = (action, "held") if want == "held" else (action, entry["reason"])
+    assert key in CRITERIA, f"{action}: no criteria for {entry['reason']!r}"
+    metrics = _metrics(action, entry["metrics"])
+    rows = []
+    for criterion in CRITERIA[key]:
+        value = metrics[criterion.metric]
+        rows.append((criterion, value, criterion.margin(value, config)))
+    return rows
+
+
+def _check_margins(action, want, entry, config) -> None:
+    for criterion, value, margin in margins(action, want, entry, config):
+        assert margin >= criterion.minimum, (
+            f"{action}: {entry['reason']} decided by {margin:.4g} only: {criterion.metric} "
+            f"{value} vs {criterion.limit(config):.4g} (at least {criterion.minimum:g} wanted: "
+            f"{criterion.why})"
+        )
+
+
+def _check(results, expected, config=DEFAULT):
     for action, want in expected.items():
-        valid, reason = labels[action]
+        valid, reason = results[action]["valid"], results[action]["reason"]
         if want == "held":
             assert reason in HELD_REASONS, f"{action}: {reason}"
         elif want is True:
@@ -129,6 +415,13 @@ def _check(labels, expected):
             assert not valid, f"{action} was valid"
         else:
             assert (valid, reason) == (False, want), f"{action}: {reason}"
+        _check_margins(action, want, results[action], config)
+
+
+def _exact(case: str, fidelity: str) -> dict:
+    """SANITY's expectations of ``case`` that are asserted exactly at ``fidelity``."""
+    _, _, expected = SANITY[case]
+    return {a: w for a, w in expected.items() if fidelity not in PERTURBED.get((case, a), {})}
 
 
 def test_all_means_the_five_actions():
@@ -141,10 +434,30 @@ def test_all_means_the_five_actions():
 @pytest.mark.parametrize("fidelity", ["fast", "reference"])
 @pytest.mark.parametrize("case", list(SANITY))
 def test_sanity_suite(case, fidelity):
-    name, pose, expected = SANITY[case]
+    """Each label, and the margin it was decided by (labels in PERTURBED are not run here)."""
+    name, pose, _ = SANITY[case]
+    expected = _exact(case, fidelity)
     actions = [a for a in expected if a != "lift"]
     config = dataclasses.replace(DEFAULT, fidelity=fidelity)
-    _check(_labels(name, pose, actions, config), expected)
+    _check(_results(name, pose, actions, config), expected, config)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("case", "action", "fidelity"),
+    [(case, action, fidelity) for (case, action), rates in PERTURBED.items() for fidelity in rates],
+)
+def test_thin_labels_by_their_success_rate_under_perturbation(case, action, fidelity):
+    """A label chaos decides, over PERTURBATIONS seeded perturbations of its grasp: at least
+    the stated number valid (well inside what was measured), every reason an expected one."""
+    name, pose, expected = SANITY[case]
+    assert expected[action] is True  # a rate of valid labels
+    least = PERTURBED[(case, action)][fidelity]
+    config = dataclasses.replace(DEFAULT, fidelity=fidelity)
+    entries = [_results(name, p, [action], config)[action] for p in _perturbed(pose)]
+    reasons = [entry["reason"] for entry in entries]
+    assert sum(entry["valid"] for entry in entries) >= least, reasons
+    assert set(reasons) <= PERTURBED_REASONS[action], reasons
 
 
 @pytest.mark.slow
@@ -172,7 +485,13 @@ def test_labels_do_not_change_when_the_particle_count_doubles(case):
         contents=dataclasses.replace(DEFAULT.contents, count=2 * DEFAULT.contents.count),
     )
     actions = ["pour", "serve"]
-    assert _labels(name, pose, actions, doubled) == _labels(name, pose, actions, reference)
+    labels = {}
+    for config in (reference, doubled):
+        results = _results(name, pose, actions, config)
+        for action in actions:  # both decided with margin, or the comparison means nothing
+            _check_margins(action, expected.get(action, True), results[action], config)
+        labels[config.contents.count] = {a: results[a]["reason"] for a in actions}
+    assert labels[doubled.contents.count] == labels[reference.contents.count]
 
 
 @pytest.mark.slow
