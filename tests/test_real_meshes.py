@@ -14,9 +14,9 @@ hollowing and the physics are the ones every import gets.
 
 Every side grasp approaches along +x, from the table's open -x side: the gripper starts 10 cm
 back along the approach with its palm 12.5 cm behind the pads, which from -y would put the palm
-inside the bin's wall (y = -0.25 to -0.24 m) and from +y into the target glass. The two pybullet mugs,
-whose handles point along +y, are imported turned a quarter turn about z (``TURNED``), handle
-along +x, away from the gripper.
+inside the bin's wall (y = -0.25 to -0.24 m) and from +y into the target glass. The two
+pybullet mugs, whose handles point along +y, are imported turned a quarter turn about z
+(``TURNED``), handle along +x, away from the gripper.
 """
 
 from __future__ import annotations
@@ -31,7 +31,8 @@ import pytest
 import trimesh
 from scipy.spatial.transform import Rotation
 
-from graspsim.assets import meshes, objects
+from graspsim import paths
+from graspsim.assets import mesh_import, meshes
 from graspsim.assets.mesh_import import ImportRequest, add_user_object
 from graspsim.cli import main
 from graspsim.config import DEFAULT
@@ -232,10 +233,10 @@ def test_a_solid_carton_is_refused_with_the_options_that_work(capfd):
     solid, _ = meshes.make_watertight(meshes.load_mesh(path))
     placed, _ = meshes.to_object_frame(solid)
     request = ImportRequest(path, "milk", "jug", opening=suggested)
-    hollowed, opening, how = objects._place_opening(placed, request, 0.003)
+    hollowed, opening, how = mesh_import._place_opening(placed, request, 0.003)
     assert how == "hollowed" and opening.inner_radius_m == pytest.approx(r)
     assert hollowed.is_watertight and hollowed.volume < 0.5 * placed.volume
-    assert not (objects.paths.user_objects_dir() / "milk").exists()
+    assert not (paths.user_objects_dir() / "milk").exists()
 
 
 def test_a_wall_too_thick_is_refused_naming_one_that_fits(capfd):
@@ -248,7 +249,7 @@ def test_a_wall_too_thick_is_refused_naming_one_that_fits(capfd):
     solid, _ = meshes.make_watertight(meshes.load_mesh(path))
     placed, _ = meshes.to_object_frame(solid)
     request = ImportRequest(path, "can", "can", wall_m=wall)
-    _, _, how = objects._place_opening(placed, request, wall)
+    _, _, how = mesh_import._place_opening(placed, request, wall)
     assert how == "hollowed"
 
 
