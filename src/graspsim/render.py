@@ -7,6 +7,7 @@ no display is present). Pictures a person looks at are composed with matplotlib.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -175,10 +176,12 @@ class VideoRecorder:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-        with imageio.get_writer(
+        # imageio types its writers as the base reader-writer, without append_data.
+        writer: Any = imageio.get_writer(
             tmp, fps=self.fps, codec="libx264", quality=7, pixelformat="yuv420p",
             macro_block_size=8,
-        ) as writer:  # fmt: skip
+        )  # fmt: skip
+        with writer:
             for frame in self.frames:
                 writer.append_data(frame)
         tmp.replace(path)

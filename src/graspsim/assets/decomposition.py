@@ -17,6 +17,7 @@ import os
 import tempfile
 from dataclasses import asdict
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import trimesh
@@ -62,9 +63,10 @@ def save_hulls(path: Path, hulls: Hulls) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp.npz")
     os.close(fd)
     try:
-        np.savez_compressed(
-            tmp, **{f"hull_{i:03d}": h.astype(np.float32) for i, h in enumerate(hulls)}
-        )
+        arrays: dict[str, Any] = {
+            f"hull_{i:03d}": h.astype(np.float32) for i, h in enumerate(hulls)
+        }
+        np.savez_compressed(tmp, **arrays)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

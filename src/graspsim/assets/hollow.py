@@ -75,7 +75,7 @@ def hollow(
     if not (hollowed.is_watertight and hollowed.volume > 0):
         raise MeshError("hollowing did not give a watertight mesh")
     opened = Opening(
-        center_m=tuple(float(v) for v in center),
+        center_m=(float(center[0]), float(center[1]), float(center[2])),
         normal=opening.normal,
         inner_radius_m=float(radius),
         outer_radius_m=opening.outer_radius_m,

@@ -119,7 +119,7 @@ class RepairReport:
         listed = ", ".join(f"{n} {_PART_WORDS[m]}" for m, n in counts.items())
         shown = "" if self.n_parts == len(self.parts) else f" (largest {len(self.parts)} listed)"
         text = f"{self.n_parts} parts{shown}: {listed}; " if self.n_parts > 1 else ""
-        if self.method == "winding_number":
+        if self.method == "winding_number" and self.remesh_cell_m is not None:
             text += f"remeshed from the winding number ({1000 * self.remesh_cell_m:.2g} mm cells)"
             if counts.keys() & {"kept", "pymeshfix"}:
                 text += ", united with the rest (manifold3d)"
@@ -312,7 +312,10 @@ def _remesh_leaks(
     if not any(r.method == "leaks" for r in repairs):
         return False
     group = _touching(parts, repairs, 2 * cell)
-    patch = _winding_number_remesh(trimesh.util.concatenate([parts[i] for i in group]), cell)
+    joined = trimesh.util.concatenate([parts[i] for i in group])
+    if not isinstance(joined, trimesh.Trimesh):
+        return False
+    patch = _winding_number_remesh(joined, cell)
     for i in group:
         if patch is not None:
             repairs[i], closed[i] = replace(repairs[i], method="winding_number"), None
@@ -339,7 +342,8 @@ def _parts(mesh: trimesh.Trimesh) -> list[trimesh.Trimesh]:
         mesh.face_adjacency, nodes=np.arange(len(mesh.faces)), min_len=1
     )
     parts = mesh.submesh(components, only_watertight=False, repair=False)
-    return sorted(parts, key=lambda part: -len(part.faces))
+    pieces = parts if isinstance(parts, list) else [parts]
+    return sorted(pieces, key=lambda part: -len(part.faces))
 
 
 def _close_parts(
@@ -349,7 +353,8 @@ def _close_parts(
 
     Returns what was done with each part and its closed version (``None``: dropped or leaks).
     """
-    repairs, closed = [], []
+    repairs: list[PartRepair] = []
+    closed: list[trimesh.Trimesh | None] = []
     open_parts = sum(1 for part in parts if not _is_solid(part) and not _is_flat(part))
     for part in parts:
         faces = len(part.faces)

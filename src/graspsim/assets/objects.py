@@ -71,7 +71,10 @@ class ObjectRecord:
 
     @cached_property
     def mesh(self) -> trimesh.Trimesh:
-        return trimesh.load(self.mesh_path, force="mesh")
+        mesh = trimesh.load(self.mesh_path, force="mesh")
+        if not isinstance(mesh, trimesh.Trimesh):
+            raise InputError(f"{self.mesh_path}: not a triangle mesh")
+        return mesh
 
     @cached_property
     def outline_vertices(self) -> np.ndarray:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import trimesh
@@ -79,16 +80,16 @@ class Opening:
         if missing or extra:
             raise InputError(f"opening keys: missing {missing}, unexpected {extra}")
         return cls(
-            center_m=data["center_m"],
-            normal=data["normal"],
-            inner_radius_m=data["inner_radius_m"],
-            outer_radius_m=data["outer_radius_m"],
+            center_m=_vector3(data["center_m"], "center_m"),
+            normal=_vector3(data["normal"], "normal"),
+            inner_radius_m=_finite(data["inner_radius_m"], "inner_radius_m"),
+            outer_radius_m=_finite(data["outer_radius_m"], "outer_radius_m"),
         )
 
-    def translated(self, offset: Sequence[float]) -> Opening:
+    def translated(self, offset: Sequence[float] | np.ndarray) -> Opening:
         """The same opening moved by ``offset`` (metres); the normal is unchanged."""
         shift = _vector3(offset, "offset")
-        center = tuple(c + s for c, s in zip(self.center_m, shift, strict=True))
+        center = _vector3([c + s for c, s in zip(self.center_m, shift, strict=True)], "center")
         return Opening(center, self.normal, self.inner_radius_m, self.outer_radius_m)
 
 
@@ -292,7 +293,7 @@ def _sector_median_reach(offsets: np.ndarray, sectors: int = 72) -> float:
     return float(np.median(reach[np.bincount(sector, minlength=sectors) > 0]))
 
 
-def _vector3(values: Sequence[float], name: str) -> tuple[float, float, float]:
+def _vector3(values: Any, name: str) -> tuple[float, float, float]:
     try:
         array = np.asarray(values, dtype=float).reshape(-1)
     except (TypeError, ValueError) as error:
@@ -302,7 +303,7 @@ def _vector3(values: Sequence[float], name: str) -> tuple[float, float, float]:
     return (float(array[0]), float(array[1]), float(array[2]))
 
 
-def _finite(value: object, name: str) -> float:
+def _finite(value: Any, name: str) -> float:
     if isinstance(value, bool):
         raise InputError(f"{name} must be a number, got {value!r}")
     try:

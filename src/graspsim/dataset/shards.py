@@ -198,7 +198,8 @@ class ShardStore:
         final = self.path(result.key)
         tmp = self.dir / f".tmp-{result.key}-{os.getpid()}.npz"
         with open(tmp, "wb") as handle:
-            np.savez(handle, **result._arrays())
+            arrays: dict[str, Any] = result._arrays()
+            np.savez(handle, **arrays)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, final)

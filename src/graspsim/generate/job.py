@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -83,6 +83,7 @@ class Job:
         """Every work unit, in the order the dataset stores them (object, then chunk)."""
         units = []
         for index, name in enumerate(self.objects):
+            plan: Sequence[str]
             if self.given is not None:
                 grasps = self.given[name]
                 plan = grasps.sampler

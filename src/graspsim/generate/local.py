@@ -98,9 +98,9 @@ def run_local(
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
                     on_result(future.result())
-                    unit = next(queue, None)
-                    if unit is not None:
-                        pending.add(pool.submit(_run_unit, unit))
+                    following = next(queue, None)
+                    if following is not None:
+                        pending.add(pool.submit(_run_unit, following))
         except BaseException:
             # Stop at once (an error, Ctrl-C): committed units stay for --resume.
             for process in list(getattr(pool, "_processes", {}).values()):

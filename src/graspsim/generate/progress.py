@@ -8,7 +8,7 @@ import sys
 import time
 from collections import Counter
 from collections.abc import Mapping
-from typing import TextIO
+from typing import Any, TextIO
 
 
 def _clock(seconds: float) -> str:
@@ -38,7 +38,7 @@ class Progress:
         self.every_s = every_s
         self.enabled = enabled
         self.live = enabled and self.stream.isatty()
-        self._bar = None
+        self._bar: Any = None  # a rich Progress while live
         self._start = time.monotonic()
         self._last_line = self._start
         self._new_grasps = 0

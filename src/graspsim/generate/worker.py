@@ -63,7 +63,8 @@ def unit_grasps(
     its own stream of (seed, object, chunk). A sampler that finds fewer collision-free grasps than
     asked (the object allows no more) leaves its places out."""
     if unit.poses is not None:
-        return unit.poses, unit.width_m, list(unit.samplers)
+        widths = np.full(len(unit.poses), np.nan) if unit.width_m is None else unit.width_m
+        return unit.poses, widths, list(unit.samplers)
     from graspsim.sampling import sample_grasps
 
     poses = np.zeros((unit.size, 7))

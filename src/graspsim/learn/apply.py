@@ -16,6 +16,7 @@ rare valid grasp this gate drops is the price of the picks physics confirms.)
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -81,7 +82,7 @@ def rank_grasps(
     votes = votes[0]
     feasible = np.flatnonzero(passed)
     ranked = feasible[np.argsort(-score[feasible], kind="stable")][:top]
-    chosen = [
+    chosen: list[dict[str, Any]] = [
         {
             "pose": [round(float(v), 6) for v in grasps.poses[i]],
             "score": round(float(score[i]), 4),
@@ -103,7 +104,8 @@ def rank_grasps(
         confirmed = 0
         for i, grasp in enumerate(chosen):
             try:
-                physics = label_grasp(record, grasp["pose"], action, world=world)["results"][action]
+                labelled = label_grasp(record, grasp["pose"], action, world=world)
+                physics = labelled["results"][action]
                 grasp["physics"] = {"valid": bool(physics["valid"]), "reason": physics["reason"]}
             except InputError as exc:  # e.g. wider than the gripper opens: physics refuses it
                 grasp["physics"] = {"valid": False, "reason": f"refused: {exc}"}

@@ -116,7 +116,7 @@ def read_card(model_dir: Path) -> dict:
 def _schema_of(card: dict) -> FeatureSchema:
     """The card's feature schema, refused unless this graspsim computes exactly those columns."""
     features = card.get("features") or {}
-    schema = SCHEMAS.get(features.get("id"))
+    schema = SCHEMAS.get(str(features.get("id")))
     if schema is None:
         raise InputError(f"the model uses an unknown feature set {features.get('id')!r}")
     if features.get("hash") != schema.hash:

@@ -45,7 +45,8 @@ class OpeningDisc:
         """From an :class:`~graspsim.assets.opening.Opening`, a dict of its fields, or None."""
         if opening is None:
             return None
-        get = opening.get if isinstance(opening, dict) else lambda key: getattr(opening, key)
+        fields = opening if isinstance(opening, dict) else opening.to_dict()
+        get = fields.__getitem__
         return cls(
             center_m=np.asarray(get("center_m"), dtype=float),
             normal=np.asarray(get("normal"), dtype=float),

@@ -43,21 +43,36 @@ from graspsim.plan.planner import GraspPlan
 from graspsim.plan.track import track_schedule
 from graspsim.scene.arm_world import ArmWorld
 from graspsim.sim.actions import ACTIONS
-from graspsim.sim.actions.base import ActionResult, Trace
-from graspsim.sim.trial import LiftResult, judged_lift, object_in_grasp_frame, pose_change
+from graspsim.sim.actions.base import Trace
+from graspsim.sim.lift_monitor import LiftMonitor
+from graspsim.sim.results import ActionResult, LiftResult
+from graspsim.sim.trial import judged_lift
 
 TickCallback = Callable[[ArmWorld], None]
-SETTLE_S = 0.3  # holding the pre-grasp after the transit, so the servos catch up
 
 
 @dataclass
-class Execution:
-    """What physics made of a planned grasp."""
+class ArmActionResult:
+    """The action as the arm carried it out: the judge's result and how the arm followed."""
+
+    result: ActionResult
+    arm_lag_m: float  # the most the hand lagged behind the action's targets
+    arm_slowed: int  # the factor the action was slowed by so that the arm could follow (1: not)
+
+    def to_dict(self) -> dict[str, Any]:
+        data = self.result.to_dict()
+        data["metrics"].update(arm_lag_m=self.arm_lag_m, arm_slowed=self.arm_slowed)
+        return data
+
+
+@dataclass
+class ExecutionResult:
+    """What physics made of a planned grasp: the lift, the action, and the arm's contacts."""
 
     success: bool
     reason: str
-    lift: dict[str, Any]
-    action: dict[str, Any] | None = None
+    lift: LiftResult
+    action: ArmActionResult | None = None
     arm_contacts: list[str] = field(default_factory=list)
     hand_contacts: list[str] = field(default_factory=list)  # the gripper's, in the transit
     simulated_s: float = 0.0
@@ -66,8 +81,8 @@ class Execution:
         return {
             "success": self.success,
             "reason": self.reason,
-            "lift": self.lift,
-            "action": self.action,
+            "lift": self.lift.to_dict(),
+            "action": None if self.action is None else self.action.to_dict(),
             "arm_contacts": self.arm_contacts,
             "hand_contacts": self.hand_contacts,
             "simulated_s": round(self.simulated_s, 3),
@@ -119,37 +134,15 @@ class _Stepper:
 
 
 def _lift(world: ArmWorld, plan: GraspPlan, stepper: _Stepper) -> LiftResult:
-    """Approach, close, lift and hold in physics; the lift trial's metrics and verdict."""
+    """Approach, close, lift and hold in physics, read by the lift trial's own monitor and
+    judged by its judge (no early stop: the arm plays its plan out)."""
     schedule, joints = plan.lift_schedule, plan.lift_joints
-    close_tick, lift_tick = schedule.phases["close"], schedule.phases["lift"]
-    object_start = world.object_pose_world()
-    metrics: dict[str, Any] = {"collision": False}
-    reference = None
-    table_contacts, penetration = 0, 0.0
+    monitor = LiftMonitor(world, schedule)
     for tick in range(len(schedule)):
-        if tick == close_tick:
-            shift_m, shift_deg = pose_change(object_start, world.object_pose_world())
-            metrics["approach_shift_m"] = round(shift_m, 6)
-            metrics["approach_rotation_deg"] = round(shift_deg, 3)
-        if tick == lift_tick:
-            metrics["closed_width_m"] = round(world.pad_gap(), 6)
-            reference = object_in_grasp_frame(world)
+        monitor.before_tick(tick)
         stepper.tick(joints.joints[tick], joints.fingers[tick])
-        table, depth = world.gripper_contact_extremes()
-        table_contacts, penetration = max(table_contacts, table), max(penetration, depth)
-    contacts = world.contact_summary()
-    assert reference is not None
-    slip, turn = pose_change(reference, object_in_grasp_frame(world))
-    metrics.update(
-        slip_m=round(slip, 6),
-        rotation_deg=round(turn, 3),
-        object_in_gripper=bool(contacts["left"] > 0 and contacts["right"] > 0),
-        left_pad_contacts=contacts["left"],
-        right_pad_contacts=contacts["right"],
-        table_contacts=table_contacts,
-        max_penetration_m=round(penetration, 6),
-        final_width_m=round(world.pad_gap(), 6),
-    )
+        monitor.after_tick(tick)
+    metrics = monitor.finish(stepper.steps)
     return judged_lift(world, metrics, schedule.mount[-1], plan.grasp_world)
 
 
@@ -160,13 +153,13 @@ def _action(
     action: str,
     lift: LiftResult,
     stepper: _Stepper,
-) -> ActionResult:
+) -> ArmActionResult:
     """The action's feasible variants in turn (pour: retried mirrored on ``missed_target``)."""
     judge = ACTIONS[action].judge
     q_lifted = plan.lift_joints.joints[-1]
-    result = None
+    result: ArmActionResult | None = None
     for index, variant in enumerate(plan.action_variants):
-        if index:
+        if index and lift.lifted_state is not None:
             world.set_state(lift.lifted_state)
         action_plan = variant.plan(world, lift)
         tracked = track_schedule(ik, action_plan.schedule, plan.grasp_world, q_lifted)
@@ -174,12 +167,12 @@ def _action(
         for tick in range(len(action_plan.schedule)):
             stepper.tick(tracked.joints[tick], tracked.fingers[tick])
             trace.record(world)
-        result = judge(trace, action_plan, world)
-        result.metrics["arm_lag_m"] = round(float(tracked.position_error_m.max()), 4)
-        result.metrics["arm_slowed"] = variant.slowed
-        if result.verdict.reason != "missed_target":
+        lag = round(float(tracked.position_error_m.max()), 4)
+        result = ArmActionResult(judge(trace, action_plan, world), lag, variant.slowed)
+        if result.result.verdict.reason != "missed_target":
             break
-    assert result is not None
+    if result is None:
+        raise ValueError(f"the plan holds no variant of {action!r} to carry out")
     return result
 
 
@@ -189,26 +182,27 @@ def run_plan(
     plan: GraspPlan,
     action: str,
     on_tick: TickCallback | None = None,
-) -> Execution:
+) -> ExecutionResult:
     """Carry out ``plan`` and then ``action`` (or only the lift, for ``"lift"``) in physics."""
     world.set_state(world.start_state)
     stepper = _Stepper(world, on_tick)
+    opened = world.gripper.open_ctrl
     for q in plan.transit.positions[1:]:
-        stepper.tick(q, world.gripper.open_ctrl)
-    for _ in range(max(1, round(SETTLE_S / plan.lift_schedule.tick_s))):
-        stepper.tick(plan.q_pre, world.gripper.open_ctrl)
+        stepper.tick(q, opened)
+    for _ in range(max(1, round(world.config.actions.settle_s / plan.lift_schedule.tick_s))):
+        stepper.tick(plan.q_pre, opened)
     stepper.phase = "lift"
     lift = _lift(world, plan, stepper)
-    execution = Execution(False, lift.verdict.reason, lift.to_dict())
+    execution = ExecutionResult(False, lift.verdict.reason, lift)
     if action == "lift":
         execution.success = lift.verdict.valid
     elif not lift.held:
         execution.reason = "lift_failed"
     else:
         stepper.phase = action
-        result = _action(world, ik, plan, action, lift, stepper)
-        execution.action = result.to_dict()
-        execution.success, execution.reason = result.verdict.valid, result.verdict.reason
+        execution.action = _action(world, ik, plan, action, lift, stepper)
+        verdict = execution.action.result.verdict
+        execution.success, execution.reason = verdict.valid, verdict.reason
     execution.arm_contacts = sorted(stepper.contacts)
     execution.hand_contacts = sorted(stepper.hand_contacts)
     if execution.arm_contacts:
@@ -217,4 +211,4 @@ def run_plan(
     return execution
 
 
-__all__ = ["Execution", "run_plan"]
+__all__ = ["ArmActionResult", "ExecutionResult", "run_plan"]

@@ -16,6 +16,7 @@ Where the schedule asks for more than the velocity limits allow (pour tips the o
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -63,7 +64,7 @@ def track_schedule(
     millimetre of the hand's path.
     """
     mount, fingers = schedule.arrays()
-    rows = [np.arange(0, len(mount), stride), [len(mount) - 1], list(also)]
+    rows: list[Any] = [np.arange(0, len(mount), stride), [len(mount) - 1], list(also)]
     solved = np.unique(np.concatenate(rows).astype(int))
     q = np.asarray(q_start, dtype=float).copy()
     at_solved = np.empty((len(solved), len(q)))

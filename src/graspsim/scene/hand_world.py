@@ -27,7 +27,7 @@ import numpy as np
 from graspsim.assets.grippers import DEFAULT_GRIPPER, PREFIX, GripperSpec
 from graspsim.assets.grippers import floating as floating_gripper
 from graspsim.assets.objects import ObjectRecord
-from graspsim.config import DEFAULT, Config
+from graspsim.config import DEFAULT, Config, ContentsConfig
 from graspsim.errors import ModelError
 from graspsim.frames import matrix_to_pose7, pose7_to_matrix
 from graspsim.scene import contents as filling
@@ -106,7 +106,8 @@ class TrialWorld(ObjectWorld):
             return cls(record, config, model, gripper=gripper, fill=fill)
         settings = config.fast
         if fill is not None and settings.particle_count:
-            fill = filling.place_contents(record, _fewer_particles(config), settings.particle_count)
+            fewer = _fewer_particles(config, settings.particle_count)
+            fill = filling.place_contents(record, fewer, settings.particle_count)
         rigid = _compile(
             record,
             config,
@@ -248,13 +249,13 @@ class TrialWorld(ObjectWorld):
         return bool(np.any(involves_gripper & solid & (d.contact.dist[:n] < -depth_m)))
 
 
-def _fewer_particles(config: Config):
-    """The contents settings for ``fast.particle_count`` spheres of the same total volume: the
-    radius (and its bounds) grows by ``(n_ref / n) ** (1/3)``."""
+def _fewer_particles(config: Config, count: int) -> ContentsConfig:
+    """The contents settings for ``count`` spheres of the same total volume as the reference's:
+    the radius (and its bounds) grows by ``(n_ref / n) ** (1/3)``."""
     settings = config.contents
-    grow = (settings.count / config.fast.particle_count) ** (1.0 / 3.0)
+    grow = (settings.count / count) ** (1.0 / 3.0)
     return replace(
-        settings, count=config.fast.particle_count, radius_fraction=grow * settings.radius_fraction,
+        settings, count=count, radius_fraction=grow * settings.radius_fraction,
         min_radius_m=grow * settings.min_radius_m, max_radius_m=grow * settings.max_radius_m,
     )  # fmt: skip
 

@@ -202,7 +202,7 @@ def build_checked(
     """Check ``params``, jitter them and build; redraw jitter that gives an impossible shape."""
     values = _checked(family, params)
     jitter = values.pop("jitter")
-    error: InputError | None = None
+    error = InputError(f"no {family} could be built")
     for _ in range(_JITTER_ATTEMPTS if jitter > 0 else 1):
         try:
             return build(_jittered(values, jitter, rng))

@@ -39,12 +39,15 @@ class HandWorld(Protocol):
     record: ObjectRecord
     config: Config
     gripper: GripperSpec
-    model: mujoco.MjModel
-    data: mujoco.MjData
     object_body: int
     grasp_site: int
-    is_gripper_geom: np.ndarray  # (ngeom,) bool
 
+    @property
+    def model(self) -> mujoco.MjModel: ...
+    @property
+    def data(self) -> mujoco.MjData: ...
+    @property
+    def is_gripper_geom(self) -> np.ndarray: ...  # (ngeom,) bool
     @property
     def n_particles(self) -> int: ...
     def object_pose_world(self) -> np.ndarray: ...
@@ -67,7 +70,7 @@ class Trace:
     held: list[bool] = field(default_factory=list)  # both pads touch the object
     touching: list[bool] = field(default_factory=list)  # any gripper geom touches the object
     object_on_table: list[bool] = field(default_factory=list)
-    gripper_table: list[int] = field(default_factory=list)
+    gripper_table: list[float] = field(default_factory=list)  # contact counts
     particles_out: list[int] = field(default_factory=list)
     particles: list[np.ndarray] = field(default_factory=list)  # only the last one is kept
     n_particles: int = 0  # particles simulated in this rollout (0: none, or not yet inserted)

@@ -185,15 +185,15 @@ def tilt_sense(world: HandWorld, yaw: float, opening: np.ndarray, check_deg: flo
     approach = world.data.site_xmat[world.grasp_site].reshape(3, 3)[:, 2]
     palm = -world.gripper.palm_behind_grasp_m * approach
     mouth = opening - grasp
-    clearance = {}
+    clearance: dict[float, float] = {}
     for sense in (1.0, -1.0):
         turn = _turn(yaw, sense * np.radians(check_deg))
         clearance[sense] = turn.apply(palm)[2] - turn.apply(mouth)[2]
     if abs(clearance[1.0] - clearance[-1.0]) > world.config.actions.aim_tie_m:
-        return max(clearance, key=clearance.get)
+        return max(clearance, key=clearance.__getitem__)
     lowered = {sense: _turn(yaw, sense * np.radians(check_deg)).apply(mouth)[2]
                for sense in (1.0, -1.0)}  # fmt: skip
-    return min(lowered, key=lowered.get)
+    return min(lowered, key=lowered.__getitem__)
 
 
 def plan_pour(world: HandWorld, lift: LiftResult, mirrored: bool = False) -> ActionPlan:
