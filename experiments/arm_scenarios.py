@@ -35,7 +35,7 @@ from graspsim.assets.objects import get_object
 from graspsim.bench import planning as planning_bench
 from graspsim.plan.choose import FloatingLabels, reach_order, sampled_candidates
 from graspsim.plan.errors import PlanningError
-from graspsim.plan.execute import execute
+from graspsim.plan.execute import ArmScene, CandidateSource, execute
 from graspsim.plan.planner import ArmPlanner
 from graspsim.plan.rollout import run_plan
 from graspsim.plan.scenarios import SCENARIOS
@@ -62,15 +62,14 @@ def run_scenarios(seeds: int) -> dict[str, dict]:
     rows = {}
     for name, scenario in SCENARIOS.items():
         record = get_object(scenario.object_name)
-        world = ArmWorld.build(record, object_yaw_rad=scenario.object_yaw_rad)
-        labels = FloatingLabels(record)
+        scene = ArmScene.build(record, object_yaw_rad=scenario.object_yaw_rad)
         runs = []
         for seed in range(seeds):
             started = time.perf_counter()
             result = execute(
                 record, scenario.action, seed=seed, object_yaw_rad=scenario.object_yaw_rad,
-                grasp_filter=scenario.grasp_filter(), world=world, labels=labels,
-            )  # fmt: skip
+                candidates=CandidateSource(keep=scenario.grasp_filter()), scene=scene,
+            ).to_dict()  # fmt: skip
             result["wall_s"] = time.perf_counter() - started
             runs.append(result)
             print(f"{name} seed {seed}: {result['reason']} after {result['attempts']} attempts")
@@ -92,11 +91,12 @@ def film(name: str) -> Path | None:
 
     scenario = SCENARIOS[name]
     video = VIDEOS / f"{name}.mp4"
-    result = execute(
-        scenario.object_name, scenario.action, seed=0, object_yaw_rad=scenario.object_yaw_rad,
-        grasp_filter=scenario.grasp_filter(), video=video,
+    report = execute(
+        get_object(scenario.object_name), scenario.action, seed=0,
+        object_yaw_rad=scenario.object_yaw_rad,
+        candidates=CandidateSource(keep=scenario.grasp_filter()), video=video,
     )  # fmt: skip
-    if result["grasp"] is None or not video.exists():
+    if report.grasp is None or not video.exists():
         return None
     with imageio.get_reader(video) as reader:
         frames = [frame for frame in reader]
@@ -131,8 +131,8 @@ def agreement(per_pair: int, seed: int = 0) -> list[dict]:
                 continue
             found += 1
             arm = run_plan(world, planner.ik, plan, action)
-            floating = labels.label(candidate.pose, action)
-            metrics = (arm.action or {}).get("metrics", {})
+            floating = labels.label(candidate.pose, action).to_dict()[action]
+            metrics = arm.action.to_dict()["metrics"] if arm.action is not None else {}
             cases.append({
                 "object": object_name, "action": action, "yaw_deg": yaw_deg,
                 "grasp": [round(float(v), 4) for v in candidate.pose],
@@ -140,7 +140,7 @@ def agreement(per_pair: int, seed: int = 0) -> list[dict]:
                 "floating_valid": bool(floating["valid"]), "floating_reason": floating["reason"],
                 "slowed": metrics.get("arm_slowed", 1), "lag_m": metrics.get("arm_lag_m"),
                 "arm_contacts": arm.arm_contacts, "arm_metrics": metrics,
-                "arm_lift": arm.lift["reason"], "hand_contacts": arm.hand_contacts,
+                "arm_lift": arm.lift.verdict.reason, "hand_contacts": arm.hand_contacts,
                 "floating_metrics": floating["metrics"],
             })  # fmt: skip
             print(f"{object_name} {action}: arm {arm.reason}, floating {floating['reason']}")

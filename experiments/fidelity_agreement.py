@@ -27,7 +27,8 @@ from graspsim.assets.objects import get_object
 from graspsim.config import DEFAULT
 from graspsim.sampling import sample_grasps
 from graspsim.scene.hand_world import TrialWorld
-from graspsim.sim.label import ACTIONS, label_in_world
+from graspsim.sim.actions import LABELS as ACTIONS
+from graspsim.sim.label import label_in_world
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXTURE = ROOT / "tests" / "data" / "fidelity_grasps.json"
@@ -75,7 +76,7 @@ def label_both(objects: dict[str, dict[str, np.ndarray]]) -> tuple[list[dict], d
                 labels = {}
                 for fidelity, world in worlds.items():
                     start = time.process_time()
-                    labels[fidelity] = label_in_world(world, pose, ACTIONS)
+                    labels[fidelity] = label_in_world(world, pose, ACTIONS).to_dict()
                     seconds[fidelity] += time.process_time() - start
                 rows.append({"object": name, "sampler": sampler, "index": index, **labels})
         print(f"{name}: {sum(len(p) for p in by_sampler.values())} grasps", flush=True)

@@ -26,7 +26,8 @@ from graspsim.assets.objects import get_object
 from graspsim.config import DEFAULT
 from graspsim.sampling import sample_grasps
 from graspsim.scene.hand_world import TrialWorld
-from graspsim.sim.label import ACTIONS, label_in_world
+from graspsim.sim.actions import LABELS as ACTIONS
+from graspsim.sim.label import label_in_world
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "labels.md"
@@ -67,8 +68,8 @@ def census_object(job: tuple[str, int, int]) -> dict:
     start = time.process_time()
     reasons: dict[str, Counter] = defaultdict(Counter)
     for pose in grasps.poses:
-        for action, result in label_in_world(world, pose, ACTIONS).items():
-            reasons[action][result["reason"]] += 1
+        for action, verdict in label_in_world(world, pose, ACTIONS).verdicts().items():
+            reasons[action][verdict.reason] += 1
     return {
         "name": name,
         "family": record.family,

@@ -54,7 +54,8 @@ def main() -> None:
                 )
                 result = ACTIONS["pour"](world, lift)
                 labels[tilt].append(result.verdict.reason)
-                poured[tilt].append(result.metrics.get("poured_fraction", float("nan")))
+                fraction = getattr(result.metrics, "poured_fraction", None)
+                poured[tilt].append(float("nan") if fraction is None else fraction)
             world.config = DEFAULT
         print(f"{name}: done", flush=True)
     wall = time.perf_counter() - start

@@ -12,7 +12,7 @@ from graspsim.cli import main
 from graspsim.learn.features import SCHEMAS
 from graspsim.learn.train import TrainedModel
 from graspsim.learn.vote import MajorityVote
-from graspsim.plan.execute import execute
+from graspsim.plan.execute import CandidateSource, execute
 from graspsim.plan.scenarios import SCENARIOS
 from graspsim.sim.judge import HELD_REASONS
 
@@ -63,11 +63,12 @@ def _check_executed(result: dict, scenario) -> None:
 @pytest.mark.parametrize("name", ["pour_coke_can", "serve_mug", "pull_pan"])
 def test_scenario(name):
     scenario = SCENARIOS[name]
-    result = execute(
-        scenario.object_name, scenario.action, seed=0, object_yaw_rad=scenario.object_yaw_rad,
-        grasp_filter=scenario.grasp_filter(),
+    report = execute(
+        get_object(scenario.object_name), scenario.action, seed=0,
+        object_yaw_rad=scenario.object_yaw_rad,
+        candidates=CandidateSource(keep=scenario.grasp_filter()),
     )  # fmt: skip
-    _check_executed(result, scenario)
+    _check_executed(report.to_dict(), scenario)
 
 
 @pytest.mark.slow
@@ -101,8 +102,8 @@ def test_candidates_come_in_the_votes_order():
         SCHEMAS["geometric"], {}, MajorityVote.of_fitted(three, "hard"),
         MajorityVote.of_fitted(three, "soft"), card,
     )  # fmt: skip
-    result = execute(get_object("coke_can"), "clean", model=model, samples=24, max_attempts=6)
-    log = result["attempt_log"]
+    source = CandidateSource(model=model, samples=24, max_attempts=6)
+    log = execute(get_object("coke_can"), "clean", candidates=source).to_dict()["attempt_log"]
     assert log and all(entry["source"] == "model" for entry in log)
     scores = [entry["score"] for entry in log]
     assert scores == sorted(scores, reverse=True) and min(scores) >= 0.5
@@ -130,5 +131,5 @@ def test_bench_planning_section(capsys):
 
 
 def test_a_plate_has_nothing_to_pour():
-    result = execute("plate_dinner", "pour")
-    assert (result["success"], result["reason"], result["attempts"]) == (False, "no_opening", 0)
+    report = execute(get_object("plate_dinner"), "pour")
+    assert (report.success, report.reason, report.attempts) == (False, "no_opening", [])

@@ -12,16 +12,19 @@ SUMMARY_KEYS = ("attempts", "ik_time_s", "planning_time_s", "path_length_rad")
 
 def cmd_execute(args: argparse.Namespace) -> int:
     from graspsim.assets.objects import get_object
-    from graspsim.plan.execute import execute
+    from graspsim.plan.choose import load_vote
+    from graspsim.plan.execute import CandidateSource, execute
     from graspsim.sim.actions import check_action
 
     record = get_object(args.object)
     check_action(args.action)
+    model = load_vote(args.model) if args.model else None  # refused before any physics
     with stderr_console().status(f"planning and executing {args.action} of {record.name}"):
-        result = execute(
-            record, args.action, model_dir=args.model, seed=args.seed, video=args.video,
-            object_yaw_rad=math.radians(args.object_yaw),
+        report = execute(
+            record, args.action, candidates=CandidateSource(model=model), seed=args.seed,
+            video=args.video, object_yaw_rad=math.radians(args.object_yaw),
         )  # fmt: skip
+    result = report.to_dict()
     if args.json:
         print_json(result)
         return 0

@@ -31,7 +31,7 @@ from graspsim.config import DEFAULT, Config
 from graspsim.errors import InputError
 from graspsim.sampling import sample_grasps
 from graspsim.scene.hand_world import TrialWorld
-from graspsim.sim.results import Verdict
+from graspsim.sim.results import LabelResult
 
 
 @dataclass
@@ -53,7 +53,7 @@ class FloatingLabels:
     def __init__(self, record: ObjectRecord, config: Config = DEFAULT) -> None:
         self.record, self.config = record, config
         self._world: TrialWorld | None = None
-        self._cache: dict[tuple[bytes, str], Verdict] = {}
+        self._cache: dict[tuple[bytes, str], LabelResult] = {}
 
     @property
     def world(self) -> TrialWorld:
@@ -61,8 +61,8 @@ class FloatingLabels:
             self._world = TrialWorld.build(self.record, self.config)
         return self._world
 
-    def label(self, pose: np.ndarray, action: str) -> Verdict:
-        """The floating gripper's verdict on the grasp for ``action`` (or the lift).
+    def label(self, pose: np.ndarray, action: str) -> LabelResult:
+        """The floating gripper's labels of the grasp for the lift and ``action``.
 
         One world serves every grasp: a label depends on the grasp alone, not on the order
         candidates come in (tests/test_fidelity.py).
@@ -72,7 +72,7 @@ class FloatingLabels:
         key = (np.asarray(pose, dtype=float).tobytes(), action)
         if key not in self._cache:
             pose = np.asarray(pose, float)
-            self._cache[key] = label_in_world(self.world, pose, [action]).verdict(action)
+            self._cache[key] = label_in_world(self.world, pose, [action])
         return self._cache[key]
 
 

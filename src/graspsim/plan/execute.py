@@ -6,8 +6,9 @@ the action's feasibility, OMPL RRTConnect); a candidate the arm cannot carry out
 (``unreachable``, ``arm_collision``, ``no_path``) or that physics does not confirm (a sampled
 grasp whose floating-gripper label is invalid) is passed over for the next, and the first one
 that passes is executed (:mod:`graspsim.plan.rollout`) and judged like the floating gripper's
-rollouts. The result is a JSON-ready dict with ``success``, ``reason``, ``grasp``,
-``attempts``, ``ik_time_s``, ``planning_time_s``, ``path_length_rad`` and the details.
+rollouts. The result is an :class:`ExecuteReport` (``to_dict``: the JSON of ``graspsim execute
+--json``: ``success``, ``reason``, ``grasp``, ``attempts``, ``ik_time_s``, ``planning_time_s``,
+``path_length_rad`` and the details).
 """
 
 from __future__ import annotations
@@ -15,30 +16,155 @@ from __future__ import annotations
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from graspsim.assets.objects import ObjectRecord, get_object
+from graspsim.assets.objects import ObjectRecord
 from graspsim.config import DEFAULT, Config
 from graspsim.frames import normalize_pose7
 from graspsim.plan.choose import (
     Candidate,
     FloatingLabels,
-    load_vote,
     ranked_candidates,
     reach_order,
     sampled_candidates,
 )
 from graspsim.plan.errors import PlanningError
-from graspsim.plan.planner import ArmPlanner, PlannerSettings
-from graspsim.plan.rollout import run_plan
+from graspsim.plan.planner import ArmPlanner, GraspPlan, PlannerSettings
+from graspsim.plan.rollout import ExecutionResult, run_plan
 from graspsim.sampling import rng_for
 from graspsim.scene.arm_world import BASE_POSITION, ArmWorld
 from graspsim.sim.actions import check_action
+from graspsim.sim.results import Verdict
 
 VIDEO_SIZE = (480, 360)
+
+
+@dataclass(frozen=True)
+class CandidateSource:
+    """Which grasps the arm tries, and how many: ``poses`` as given, else the vote of
+    ``model`` over ``samples`` sampled grasps, else ``samples`` sampled grasps that physics
+    confirms; ``keep`` filters them (a scenario's "by its handle"); at most ``max_attempts``."""
+
+    poses: Sequence[np.ndarray] | None = None
+    model: Any = None
+    samples: int = 192
+    keep: Callable[[np.ndarray], bool] | None = None
+    max_attempts: int = 96
+
+
+@dataclass
+class ArmScene:
+    """The compiled worlds of one object at the table, reusable across executions: the arm's
+    and the floating gripper's (which verifies sampled grasps)."""
+
+    world: ArmWorld
+    labels: FloatingLabels
+
+    @classmethod
+    def build(
+        cls, record: ObjectRecord, config: Config = DEFAULT, object_yaw_rad: float = 0.0
+    ) -> ArmScene:
+        world = ArmWorld.build(record, config, object_yaw_rad=object_yaw_rad)
+        return cls(world, FloatingLabels(record, config))
+
+
+def _rounded(values: np.ndarray, digits: int = 6) -> list[float]:
+    return [round(float(v), digits) for v in values]
+
+
+@dataclass
+class Attempt:
+    """One candidate the arm tried: what the planner made of it, and physics if it ran."""
+
+    candidate: Candidate
+    reason: str | None = None
+    detail: str | None = None  # why the planner refused it
+    planning: dict[str, float] = field(default_factory=dict)  # PlanningStats.to_dict()
+    floating: Verdict | None = None  # the floating gripper's label, for a sampled grasp
+    physics_time_s: float | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        entry: dict[str, Any] = {"grasp": _rounded(self.candidate.pose)}
+        entry["source"] = self.candidate.source
+        if self.candidate.score is not None:
+            entry["score"] = self.candidate.score
+        if self.reason is not None:
+            entry["reason"] = self.reason
+        if self.detail is not None:
+            entry["detail"] = self.detail
+        entry.update(self.planning)
+        if self.floating is not None:
+            entry["floating"] = self.floating.to_dict()
+        if self.physics_time_s is not None:
+            entry["physics_time_s"] = self.physics_time_s
+        return entry
+
+
+@dataclass
+class ExecuteReport:
+    """What ``graspsim execute`` did: every attempt, and the one carried out in physics."""
+
+    object_name: str
+    action: str
+    object_yaw_rad: float
+    attempts: list[Attempt]
+    executed: tuple[Attempt, GraspPlan, ExecutionResult] | None = None
+    no_opening: bool = False  # a pour of an object with nothing to pour from
+    video: str | None = None  # nothing is filmed when no candidate could be carried out
+
+    @property
+    def success(self) -> bool:
+        return self.executed is not None and self.executed[2].success
+
+    @property
+    def reason(self) -> str:
+        if self.no_opening:
+            return "no_opening"
+        if self.executed is not None:
+            return self.executed[2].reason
+        reasons = Counter(a.reason for a in self.attempts)
+        return str(reasons.most_common(1)[0][0]) if reasons else "no_candidates"
+
+    @property
+    def grasp(self) -> list[float] | None:
+        return None if self.executed is None else _rounded(self.executed[0].candidate.pose)
+
+    def total(self, key: str) -> float:
+        """A planning time summed over every attempt (``ik_time_s``, ``planning_time_s``...)."""
+        return round(sum(a.planning.get(key, 0.0) for a in self.attempts), 4)
+
+    def to_dict(self) -> dict[str, Any]:
+        result: dict[str, Any] = {
+            "object": self.object_name,
+            "action": self.action,
+            "object_yaw_rad": round(self.object_yaw_rad, 6),
+            "success": self.success,
+            "reason": self.reason,
+            "grasp": self.grasp,
+            "attempts": len(self.attempts),
+            "ik_time_s": self.total("ik_time_s"),
+            "action_check_time_s": self.total("action_check_time_s"),
+            "planning_time_s": self.total("planning_time_s"),
+            "path_length_rad": None,
+        }
+        if self.executed is not None:
+            attempt, plan, execution = self.executed
+            result.update(
+                source=attempt.candidate.source,
+                path_length_rad=round(plan.path.length_rad, 4),
+                torso_travel_m=round(plan.path.torso_travel_m, 4),
+                path_waypoints=len(plan.path.waypoints),
+                transit_s=round(plan.transit.duration_s, 3),
+                action_slowed=[v.slowed for v in plan.action_variants],
+                execution=execution.to_dict(),
+            )
+        result["attempt_log"] = [a.to_dict() for a in self.attempts]
+        result["video"] = self.video
+        return result
 
 
 def _video_recorder(world: ArmWorld):
@@ -50,129 +176,78 @@ def _video_recorder(world: ArmWorld):
     return VideoRecorder(world.model, tick_s, camera, fps=20.0, width=width, height=height)
 
 
-def _rounded(values: np.ndarray, digits: int = 6) -> list[float]:
-    return [round(float(v), digits) for v in values]
+def _candidates(
+    source: CandidateSource, scene: ArmScene, action: str, seed: int
+) -> list[Candidate]:
+    labels = scene.labels
+    if source.poses is not None:
+        pool = [Candidate(normalize_pose7(p), "given") for p in source.poses]
+    elif source.model is not None:
+        pool = ranked_candidates(source.model, labels, action, source.samples, seed)
+    else:
+        sampled = sampled_candidates(labels, source.samples, seed)
+        pool = reach_order(sampled, scene.world.start_object_pose_world(), BASE_POSITION[:2])
+    if source.keep is not None:
+        pool = [c for c in pool if source.keep(c.pose)]
+    return pool[: source.max_attempts]
 
 
 def execute(
-    object_name: str | ObjectRecord,
+    record: ObjectRecord,
     action: str,
     *,
-    model: Any = None,
-    model_dir: str | Path | None = None,
+    candidates: CandidateSource | None = None,
     seed: int = 0,
     video: str | Path | None = None,
     config: Config = DEFAULT,
     object_yaw_rad: float = 0.0,
-    candidates: Sequence[np.ndarray] | None = None,
-    grasp_filter: Callable[[np.ndarray], bool] | None = None,
-    samples: int = 192,
-    max_attempts: int = 96,
-    world: ArmWorld | None = None,
-    labels: FloatingLabels | None = None,
     settings: PlannerSettings | None = None,
-) -> dict[str, Any]:
-    """Grasp ``object_name`` with the arm and carry out ``action``; the JSON-ready result.
+    scene: ArmScene | None = None,
+) -> ExecuteReport:
+    """Grasp ``record`` with the arm and carry out ``action`` (see the module docstring).
 
-    Candidates: ``candidates`` (poses, used as given), else the vote of ``model`` (a trained
-    model, or the one in ``model_dir``), else ``samples`` sampled grasps verified by physics;
-    ``grasp_filter`` keeps only the poses it accepts (a scenario's "by its handle").
-    ``object_yaw_rad`` turns the object at its spot; ``world`` and ``labels`` may be passed in
-    to reuse compiled scenes across calls (experiments).
+    ``object_yaw_rad`` turns the object at its spot; ``scene`` may be passed in to reuse the
+    compiled worlds across calls (experiments); ``settings`` tune the planner.
     """
-    record = object_name if isinstance(object_name, ObjectRecord) else get_object(object_name)
     check_action(action)
+    source = candidates or CandidateSource()
     if action == "pour" and record.opening is None:  # the object's, whatever the grasp
-        result = _result(record, action, object_yaw_rad, [], None)
-        return {**result, "reason": "no_opening", "video": None}
-    if model is None and model_dir is not None:
-        model = load_vote(model_dir)  # refused before any physics if unreadable
-    labels = labels or FloatingLabels(record, config)
-    world = world or ArmWorld.build(record, config, object_yaw_rad=object_yaw_rad)
-    if candidates is not None:
-        pool = [Candidate(normalize_pose7(p), "given") for p in candidates]
-    elif model is not None:
-        pool = ranked_candidates(model, labels, action, samples, seed)
-    else:
-        sampled = sampled_candidates(labels, samples, seed)
-        pool = reach_order(sampled, world.start_object_pose_world(), BASE_POSITION[:2])
-    if grasp_filter is not None:
-        pool = [c for c in pool if grasp_filter(c.pose)]
+        return ExecuteReport(record.name, action, object_yaw_rad, [], no_opening=True)
+    scene = scene or ArmScene.build(record, config, object_yaw_rad)
+    world = scene.world
+    pool = _candidates(source, scene, action, seed)
     planner = ArmPlanner(world, rng_for(seed, record.name, 8), settings)
     recorder = _video_recorder(world) if video is not None else None
     on_tick = None if recorder is None else (lambda w: recorder.on_tick(w.data))
-    log: list[dict[str, Any]] = []
-    executed = None
+    report = ExecuteReport(record.name, action, object_yaw_rad, [])
     try:
-        for candidate in pool[:max_attempts]:
-            entry: dict[str, Any] = {"grasp": _rounded(candidate.pose), "source": candidate.source}
-            if candidate.score is not None:
-                entry["score"] = candidate.score
-            log.append(entry)
+        for candidate in pool:
+            attempt = Attempt(candidate)
+            report.attempts.append(attempt)
             try:
                 plan = planner.plan(candidate.pose, action)
             except PlanningError as error:
-                entry.update(reason=error.reason, detail=str(error), **planner.stats.to_dict())
+                attempt.reason, attempt.detail = error.reason, str(error)
+                attempt.planning = planner.stats.to_dict()
                 continue
-            entry.update(planner.stats.to_dict())
+            attempt.planning = planner.stats.to_dict()
             if candidate.needs_verification:
-                floating = labels.label(candidate.pose, action)
-                entry["floating"] = floating.to_dict()
-                if not floating.valid:
-                    entry["reason"] = "not_verified"
+                attempt.floating = scene.labels.label(candidate.pose, action).verdict(action)
+                if not attempt.floating.valid:
+                    attempt.reason = "not_verified"
                     continue
             started = time.perf_counter()
             execution = run_plan(world, planner.ik, plan, action, on_tick)
-            entry.update(reason=execution.reason, physics_time_s=time.perf_counter() - started)
-            executed = (candidate, plan, execution)
+            attempt.reason = execution.reason
+            attempt.physics_time_s = time.perf_counter() - started
+            report.executed = (attempt, plan, execution)
             break
-        written = None
-        if recorder is not None and executed is not None:
-            written = str(recorder.write(video))
+        if recorder is not None and report.executed is not None:
+            report.video = str(recorder.write(video))
     finally:
         if recorder is not None:
             recorder.close()
-    result = _result(record, action, object_yaw_rad, log, executed)
-    result["video"] = written  # nothing is filmed when no candidate could be carried out
-    return result
+    return report
 
 
-def _result(
-    record: ObjectRecord, action: str, yaw: float, log: list[dict[str, Any]], executed
-) -> dict[str, Any]:
-    total = lambda key: round(sum(e.get(key, 0.0) for e in log), 4)  # noqa: E731
-    result: dict[str, Any] = {
-        "object": record.name,
-        "action": action,
-        "object_yaw_rad": round(yaw, 6),
-        "success": False,
-        "reason": None,
-        "grasp": None,
-        "attempts": len(log),
-        "ik_time_s": total("ik_time_s"),
-        "action_check_time_s": total("action_check_time_s"),
-        "planning_time_s": total("planning_time_s"),
-        "path_length_rad": None,
-    }
-    if executed is None:
-        reasons = Counter(e["reason"] for e in log)
-        result["reason"] = reasons.most_common(1)[0][0] if reasons else "no_candidates"
-    else:
-        candidate, plan, execution = executed
-        result.update(
-            success=execution.success,
-            reason=execution.reason,
-            grasp=_rounded(candidate.pose),
-            source=candidate.source,
-            path_length_rad=round(plan.path.length_rad, 4),
-            torso_travel_m=round(plan.path.torso_travel_m, 4),
-            path_waypoints=len(plan.path.waypoints),
-            transit_s=round(plan.transit.duration_s, 3),
-            action_slowed=[v.slowed for v in plan.action_variants],
-            execution=execution.to_dict(),
-        )
-    result["attempt_log"] = log
-    return result
-
-
-__all__ = ["execute"]
+__all__ = ["ArmScene", "Attempt", "CandidateSource", "ExecuteReport", "execute"]
