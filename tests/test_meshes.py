@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from graspsim.assets import meshes
+from graspsim.assets import mesh_repair, meshes
 from graspsim.errors import MeshError
 
 
@@ -61,7 +61,7 @@ def test_repair_closes_missing_faces_and_reports_volume_change():
     box = trimesh.creation.box([0.05, 0.05, 0.05])
     box.update_faces(np.arange(len(box.faces))[2:])  # one side missing
     assert not box.is_watertight
-    fixed, report = meshes.make_watertight(box)
+    fixed, report = mesh_repair.make_watertight(box)
     assert fixed.is_watertight and fixed.is_winding_consistent
     assert report.method in ("pymeshfix", "voxel")
     assert fixed.volume == pytest.approx(0.05**3, rel=0.05)
@@ -71,14 +71,14 @@ def test_repair_closes_missing_faces_and_reports_volume_change():
 def test_repair_closes_an_open_tube():
     tube = trimesh.creation.cylinder(0.01, 0.08, sections=24)
     tube.update_faces(np.abs(tube.face_normals[:, 2]) < 0.5)  # drop the caps
-    fixed, _ = meshes.make_watertight(tube)
+    fixed, _ = mesh_repair.make_watertight(tube)
     assert fixed.is_watertight
     assert fixed.volume == pytest.approx(np.pi * 0.01**2 * 0.08, rel=0.1)
 
 
 def test_repair_keeps_a_clean_mesh_unchanged():
     sphere = trimesh.creation.icosphere(2, 0.03)
-    fixed, report = meshes.make_watertight(sphere)
+    fixed, report = mesh_repair.make_watertight(sphere)
     assert report.method == "none"
     assert report.volume_change == 0
 
@@ -89,7 +89,7 @@ def test_repair_refuses_a_polygon_soup():
         rng.uniform(0, 0.1, (60, 3)), np.arange(60).reshape(20, 3), process=False
     )
     with pytest.raises(MeshError, match="watertight"):
-        meshes.make_watertight(soup)
+        mesh_repair.make_watertight(soup)
 
 
 @pytest.mark.parametrize(("up", "tall_axis"), [("x", 0), ("y", 1), ("z", 2)])

@@ -32,7 +32,7 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from graspsim import paths
-from graspsim.assets import mesh_import, meshes
+from graspsim.assets import mesh_import, mesh_repair, meshes
 from graspsim.assets.mesh_import import ImportRequest, add_user_object
 from graspsim.cli import main
 from graspsim.config import DEFAULT
@@ -130,7 +130,7 @@ def _rest_on_the_table(record) -> tuple[float, float, float]:
 @pytest.mark.parametrize("filename", list(REAL))
 def test_repair_closes_each_real_mesh(filename):
     family, _, method, part_methods, _, _ = REAL[filename]
-    solid, report = meshes.make_watertight(meshes.load_mesh(DATA / filename))
+    solid, report = mesh_repair.make_watertight(meshes.load_mesh(DATA / filename))
     assert solid.is_watertight and solid.is_winding_consistent and solid.volume > 0
     assert report.method == method, report.summary()
     assert [part.method for part in report.parts] == part_methods
@@ -199,14 +199,14 @@ def test_a_lid_that_does_not_meet_its_can_is_closed_by_the_winding_number():
     raw = trimesh.load(DATA / "robosuite_can.stl", force="mesh", process=False)
     nearly = trimesh.Trimesh(raw.vertices, raw.faces, process=False)
     nearly.merge_vertices(digits_vertex=8)
-    body, lid = sorted(meshes._parts(nearly), key=lambda part: part.bounds[0][2])
+    body, lid = sorted(mesh_repair._parts(nearly), key=lambda part: part.bounds[0][2])
     lid.apply_translation([0.0, 0.0, 5e-6])
     # 1 mm cells, as any object over 128 mm gets (the default gives this 80 mm can 0.6 mm).
-    solid, report = meshes.make_watertight(trimesh.util.concatenate([body, lid]), 64)
+    solid, report = mesh_repair.make_watertight(trimesh.util.concatenate([body, lid]), 64)
     assert report.method == "winding_number" and report.n_parts == 2
     assert {part.method for part in report.parts} == {"winding_number"}
     assert solid.is_watertight and report.remesh_cell_m == pytest.approx(0.001)
-    closed, _ = meshes.make_watertight(raw)  # the file as shipped welds shut
+    closed, _ = mesh_repair.make_watertight(raw)  # the file as shipped welds shut
     # The lid's bead (the top 2.6 mm) survives, to the grid's half a cell a side, and the
     # volume is the closed can's.
     assert solid.extents == pytest.approx(closed.extents, abs=1.2e-3)
@@ -230,7 +230,7 @@ def test_a_solid_carton_is_refused_with_the_options_that_work(capfd):
     x, y, z, r = (float(v) for v in suggested.split(","))
     assert z == pytest.approx(0.16, abs=1e-3) and 0.003 < r < 0.02
     # The suggested opening does get past the hollowing (decomposition is not the point here).
-    solid, _ = meshes.make_watertight(meshes.load_mesh(path))
+    solid, _ = mesh_repair.make_watertight(meshes.load_mesh(path))
     placed, _ = meshes.to_object_frame(solid)
     request = ImportRequest(path, "milk", "jug", opening=suggested)
     hollowed, opening, how = mesh_import._place_opening(placed, request, 0.003)
@@ -246,7 +246,7 @@ def test_a_wall_too_thick_is_refused_naming_one_that_fits(capfd):
     assert "30 mm wall does not fit" in line and "--opening none" in line
     wall = float(line.split("--wall ")[1].split(" ")[0])
     assert 0.001 <= wall < 0.03
-    solid, _ = meshes.make_watertight(meshes.load_mesh(path))
+    solid, _ = mesh_repair.make_watertight(meshes.load_mesh(path))
     placed, _ = meshes.to_object_frame(solid)
     request = ImportRequest(path, "can", "can", wall_m=wall)
     _, _, how = mesh_import._place_opening(placed, request, wall)
@@ -276,7 +276,7 @@ def test_a_real_mesh_in_millimetres_is_refused_naming_scale(capfd):
 def test_a_flat_sheet_is_refused(tmp_path, capfd):
     # The bottle's own cap disc, alone: four coplanar triangles.
     bottle = trimesh.load(DATA / "robosuite_bottle.stl", force="mesh")
-    disc = meshes._parts(meshes._welded(bottle)[0])[-1]
+    disc = mesh_repair._parts(mesh_repair._welded(bottle)[0])[-1]
     path = tmp_path / "disc.stl"
     disc.export(path)
     line = _refusal(capfd, ["objects", "add", str(path), "--name", "disc", "--family", "other"])
@@ -295,8 +295,8 @@ def test_a_point_cloud_is_refused(tmp_path, capfd, suffix):
 def test_loose_pieces_that_enclose_nothing_are_refused():
     # The collision mug's loose triangles alone: bits of the caps between its handle pieces.
     raw = trimesh.load(DATA / "pybullet_mug_col.obj", force="mesh", process=False)
-    pieces = meshes._parts(trimesh.Trimesh(raw.vertices, raw.faces))
+    pieces = mesh_repair._parts(trimesh.Trimesh(raw.vertices, raw.faces))
     loose = [piece for piece in pieces if len(piece.faces) == 1]
     assert len(loose) > 10
     with pytest.raises(MeshError, match="cannot be made watertight .* enclose no volume"):
-        meshes.make_watertight(trimesh.util.concatenate(loose))
+        mesh_repair.make_watertight(trimesh.util.concatenate(loose))

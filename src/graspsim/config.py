@@ -60,10 +60,11 @@ class SamplerConfig:
     """Grasp candidate sampling (both samplers)."""
 
     friction_mu: float = 0.5
-    max_width_m: float = 0.085  # below the 90 mm opening, leaving the pads room to close onto
+    # The widest contact pair: the hand's opening less this, leaving the pads room to close onto.
+    width_clearance_m: float = 0.005
     min_width_m: float = 0.002
     approaches_per_pair: int = 8
-    max_depth_offset_m: float = 0.045  # contacts up to 10 mm short of the 55 mm pad half-length
+    depth_margin_m: float = 0.010  # contacts reach out along the pads to this short of their ends
     approach_distance_m: float = 0.10  # the last approach segment checked for collisions
     approach_checks: int = 5
     uniform_margin_m: float = 0.03

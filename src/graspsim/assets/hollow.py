@@ -20,7 +20,7 @@ import numpy as np
 import trimesh
 from scipy import ndimage
 
-from graspsim.assets.meshes import decimate
+from graspsim.assets.mesh_repair import decimate
 from graspsim.assets.opening import Opening
 from graspsim.errors import MeshError
 

@@ -12,7 +12,7 @@ import numpy as np
 import trimesh
 
 from graspsim import paths
-from graspsim.assets import decomposition, families, meshes
+from graspsim.assets import decomposition, families, mesh_repair, meshes
 from graspsim.assets.hollow import hollow
 from graspsim.assets.objects import (
     CONTAINER_FAMILIES,
@@ -193,7 +193,7 @@ def add_user_object(request: ImportRequest, config: Config = DEFAULT) -> tuple[O
     raw = meshes.load_mesh(request.mesh_path)
     oriented = meshes.orient_and_scale(raw, request.scale, request.up)
     meshes.check_size(oriented, settings.min_extent_m, settings.max_extent_m)
-    solid, repair = meshes.make_watertight(oriented, settings.voxel_resolution)
+    solid, repair = mesh_repair.make_watertight(oriented, settings.voxel_resolution)
     placed, translation = meshes.to_object_frame(solid)
     wall = settings.wall_m if request.wall_m is None else request.wall_m
     final, opening, how = _place_opening(placed, request, wall)

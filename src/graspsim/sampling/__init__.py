@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from graspsim.assets.grippers import DEFAULT_GRIPPER, GripperSpec
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import DEFAULT, Config
 from graspsim.errors import InputError
@@ -95,15 +96,19 @@ def sample_grasps(
     seed: int = 0,
     sampler: str = "antipodal",
     config: Config = DEFAULT,
+    gripper: GripperSpec = DEFAULT_GRIPPER,
     world: TrialWorld | None = None,
 ) -> GraspSet:
-    """``count`` collision-free grasps of ``record`` (fewer only if the object allows no more)."""
+    """``count`` collision-free grasps of ``record`` by ``gripper`` (fewer only if the object
+    allows no more). A ``world`` given is used for the collision checks, and its hand is the
+    one the grasps are for."""
     if sampler not in SAMPLERS:
         raise InputError(f"unknown sampler {sampler!r} (choose from {', '.join(SAMPLERS)})")
     if count < 1:
         raise InputError(f"-n must be at least 1, got {count}")
     if world is None:  # collisions only: the full hulls, no contents
-        world = TrialWorld.build(record, replace(config, fidelity="reference"), contents=False)
+        reference = replace(config, fidelity="reference")
+        world = TrialWorld.build(record, reference, gripper=gripper, contents=False)
     world = world.collision_world()
     generate = SAMPLERS[sampler]
     rng = rng_for(seed, record.name)
@@ -111,7 +116,7 @@ def sample_grasps(
     object_world = world.start_object_pose_world()
     poses, widths = [], []
     for _ in range(MAX_ROUNDS):
-        candidates, candidate_widths = generate(mesh, 2 * count, rng, config.sampler)
+        candidates, candidate_widths = generate(mesh, 2 * count, rng, config.sampler, world.gripper)
         for pose, width in zip(candidates, candidate_widths, strict=True):
             if collision_free(world, pose, config, object_world):
                 poses.append(pose)

@@ -3,14 +3,16 @@
 1. sample surface points ``p1`` with outward normals ``n1``, area-weighted;
 2. cast a ray from ``p1`` along ``-n1`` through the object; every exit ``p2`` (outward
    normal ``n2``) within reach is an opposite contact (through a thin wall, or across the body);
-3. keep the pair if ``min_width <= |p2 - p1| <= max_width`` and both normals lie inside the
+3. keep the pair if ``min_width <= |p2 - p1| <= max_width`` (the hand's opening less
+   ``width_clearance_m``) and both normals lie inside the
    friction cone about the contact axis ``a = (p2 - p1) / |p2 - p1|``:
    ``angle(-n1, a) <= atan(mu)`` and ``angle(n2, a) <= atan(mu)``;
 4. the grasp x axis is ``+-a``; approach directions ``z`` are spread evenly (random phase) by
    rotating a vector perpendicular to ``a`` about ``a``;
-5. the origin is ``(p1 + p2) / 2 - d z`` with ``d`` uniform in ``[0, max_depth_offset]``: the
-   contacts lie anywhere from the pad centres out towards the fingertips, so that low parts (a
-   pan's handle) can be pinched near the tips without the long fingers reaching the table.
+5. the origin is ``(p1 + p2) / 2 - d z`` with ``d`` uniform in ``[0, h - depth_margin_m]``,
+   ``h`` the pads' half-length: the contacts lie anywhere from the pad centres out towards the
+   fingertips, so that low parts (a pan's handle) can be pinched near the tips without the long
+   fingers reaching the table.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import numpy as np
 import trimesh
 from scipy.spatial.transform import Rotation
 
+from graspsim.assets.grippers import GripperSpec
 from graspsim.config import SamplerConfig
 
 
@@ -41,7 +44,11 @@ def surface_samples(
 
 
 def antipodal_pairs(
-    mesh: trimesh.Trimesh, count: int, rng: np.random.Generator, config: SamplerConfig
+    mesh: trimesh.Trimesh,
+    count: int,
+    rng: np.random.Generator,
+    config: SamplerConfig,
+    max_width_m: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Contact pairs that pass the width and friction tests: ``(centres, axes, widths)``.
 
@@ -57,7 +64,7 @@ def antipodal_pairs(
     width = np.linalg.norm(hits - points[ray], axis=1)
     exit_normal = mesh.face_normals[tri]
     leaving = np.einsum("ij,ij->i", exit_normal, directions[ray]) > 0
-    keep = leaving & (width >= config.min_width_m) & (width <= config.max_width_m)
+    keep = leaving & (width >= config.min_width_m) & (width <= max_width_m)
     hits, ray, width, exit_normal = hits[keep], ray[keep], width[keep], exit_normal[keep]
     axis = (hits - points[ray]) / width[:, None]
     cos_limit = np.cos(np.arctan(config.friction_mu))
@@ -79,18 +86,25 @@ def spread_approaches(axis: np.ndarray, count: int, rng: np.random.Generator) ->
 
 
 def antipodal_candidates(
-    mesh: trimesh.Trimesh, count: int, rng: np.random.Generator, config: SamplerConfig
+    mesh: trimesh.Trimesh,
+    count: int,
+    rng: np.random.Generator,
+    config: SamplerConfig,
+    gripper: GripperSpec,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """About ``count`` pose7 candidates (before collision checks), shuffled, and their widths."""
+    """About ``count`` pose7 candidates for ``gripper`` (before collision checks), shuffled, and
+    their widths."""
     pairs = max(count // config.approaches_per_pair, 1)
-    centres, axes, widths = antipodal_pairs(mesh, 4 * pairs, rng, config)
+    max_width = gripper.max_opening_m - config.width_clearance_m
+    max_depth = gripper.pad_half_length_m - config.depth_margin_m
+    centres, axes, widths = antipodal_pairs(mesh, 4 * pairs, rng, config, max_width)
     poses, pose_widths = [], []
     for centre, axis, width in zip(centres, axes, widths, strict=True):
         if rng.random() < 0.5:
             axis = -axis  # the gripper is symmetric: both closing signs are the same contacts
         for approach in spread_approaches(axis, config.approaches_per_pair, rng):
             quat = Rotation.from_matrix(frame_from_axes(axis, approach)).as_quat()
-            depth = rng.uniform(0.0, config.max_depth_offset_m)
+            depth = rng.uniform(0.0, max_depth)
             poses.append(np.concatenate([centre - depth * approach, quat]))
             pose_widths.append(width)
     if not poses:

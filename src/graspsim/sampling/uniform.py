@@ -10,13 +10,18 @@ import numpy as np
 import trimesh
 from scipy.spatial.transform import Rotation
 
+from graspsim.assets.grippers import GripperSpec
 from graspsim.config import SamplerConfig
 
 
 def uniform_candidates(
-    mesh: trimesh.Trimesh, count: int, rng: np.random.Generator, config: SamplerConfig
+    mesh: trimesh.Trimesh,
+    count: int,
+    rng: np.random.Generator,
+    config: SamplerConfig,
+    gripper: GripperSpec,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``count`` pose7 candidates and their widths (unknown: NaN)."""
+    """``count`` pose7 candidates and their widths (unknown: NaN); any hand's alike."""
     lower, upper = mesh.bounds
     margin = config.uniform_margin_m
     positions = rng.uniform(lower - margin, upper + margin, size=(count, 3))
