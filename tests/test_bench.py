@@ -123,3 +123,4 @@ def test_planning_reports_reachability_apart_from_time():
     if figures["planning_refused_by_reach_bound"] < 6:  # work counted past the bound
         assert figures["planning_median_qp_solves_past_reach_bound"] > 0
         assert figures["planning_median_collision_checks_past_reach_bound"] > 0
+        assert figures["planning_attempt_in_ik_iterations"] > 0

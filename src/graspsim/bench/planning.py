@@ -21,9 +21,11 @@ mink: the IK's starts, the tracked approach and lift, the action's check) and th
 checks (the same, and RRTConnect with its dense re-checks), whose medians past the reach
 bound are reported (``planning_median_qp_solves_past_reach_bound``,
 ``planning_median_collision_checks_past_reach_bound``). The time is that work at this
-machine's unit costs, the baselines of the same run: one collision check (``mj_kinematics`` +
-``mj_collision`` of the scene at the ready pose) and one IK iteration, so a slow machine shows
-as such.
+machine's unit costs, the baselines of the same run, measured between the attempts (under the
+load they ran under): one collision check (``mj_kinematics`` + ``mj_collision`` of the scene at
+the ready pose) and one IK iteration, so a slow machine shows as such;
+``planning_attempt_in_ik_iterations`` is the median attempt past the reach bound in units of
+one IK iteration of the same run (the figure to compare between machines).
 """
 
 from __future__ import annotations
@@ -40,15 +42,12 @@ DEFAULT_OBJECT = "coke_can"
 GRASPS = 24  # the sample, full and quick run alike (``trials``, given, caps it)
 
 
-def _per_call(call, count: int, batches: int = 5) -> float:
-    """Median process seconds of one ``call()`` over ``batches`` batches of ``count``."""
-    times = []
-    for _ in range(batches):
-        started = time.process_time()
-        for _ in range(count):
-            call()
-        times.append((time.process_time() - started) / count)
-    return float(np.median(times))
+def _per_call(call, count: int) -> float:
+    """Process seconds of one ``call()``, the mean of ``count`` calls."""
+    started = time.process_time()
+    for _ in range(count):
+        call()
+    return (time.process_time() - started) / count
 
 
 def run(
@@ -79,6 +78,9 @@ def run(
     reasons: dict[str, int] = {}
     bounded = 0
     iterations, checks = [], []
+    checker = planner.checker
+    target = planner.ik.pose(READY)
+    check_costs, iteration_costs = [], []
     wall = cpu = 0.0
     steps = len(grasps) + 1
     for index, pose in enumerate(grasps.poses):
@@ -109,11 +111,11 @@ def run(
             planning.append(stats.planning_cpu_s)
         wall += stats.ik_time_s + stats.action_check_time_s + stats.planning_time_s
         cpu += total[-1]
+        # the baselines, between the attempts: under the load the attempts ran under
+        check_costs.append(_per_call(lambda: checker.is_free(READY), 20))
+        iteration_costs.append(_per_call(lambda: planner.ik.track(target, READY, 0.01), 10))
         report(index + 1, steps, f"grasp {index + 1}/{len(grasps)}: {reason}")
-    checker = planner.checker
-    check_s = _per_call(lambda: checker.is_free(READY), 100)
-    target = planner.ik.pose(READY)
-    iteration_s = _per_call(lambda: planner.ik.track(target, READY, 0.01), 50)
+    check_s, iteration_s = float(np.median(check_costs)), float(np.median(iteration_costs))
     report(steps, steps, "baselines: one collision check, one IK iteration")
     ms = lambda values: round(1e3 * float(np.median(values)), 2) if values else None  # noqa: E731
     median = lambda values: float(np.median(values)) if values else None  # noqa: E731
@@ -135,6 +137,9 @@ def run(
         "ik_median_ms": ms(ik),
         "ik_iteration_ms": round(iteration_s * 1e3, 3),
         "planning_collision_check_us": round(check_s * 1e6, 1),
+        "planning_attempt_in_ik_iterations": (
+            round(float(np.median(past_bound)) / iteration_s) if past_bound else None
+        ),
         "planning_median_qp_solves_past_reach_bound": median(iterations),
         "planning_median_collision_checks_past_reach_bound": median(checks),
         "planning_wall_over_cpu": round(wall / cpu, 2) if cpu > 0 else None,
