@@ -32,6 +32,7 @@ import numpy as np
 
 import graspsim  # noqa: F401  (first: chooses the GL backend)
 from graspsim.assets.objects import get_object
+from graspsim.bench import cpu_model, machine
 from graspsim.bench import planning as planning_bench
 from graspsim.plan.choose import FloatingLabels, reach_order, sampled_candidates
 from graspsim.plan.errors import PlanningError
@@ -186,7 +187,7 @@ def write_doc(scenarios: dict, videos: dict, cases: list[dict], bench: dict) -> 
     lines = [HEADER, "## Scenarios (measured)", ""]
     lines += [
         "`execute` without a model (sampled grasps, physics-verified), seeds "
-        f"0..{len(next(iter(scenarios.values()))['runs']) - 1}, this machine "
+        f"0..{len(next(iter(scenarios.values()))['runs']) - 1}, on {cpu_model()} "
         f"({time.strftime('%Y-%m-%d')}).", "",
         "| scenario | object, action, placement | success | median attempts | "
         "median IK + planning per attempted grasp | failures |",
@@ -220,7 +221,7 @@ def write_doc(scenarios: dict, videos: dict, cases: list[dict], bench: dict) -> 
         lines.append("")
     lines += ["## IK and planning time (`graspsim bench`, section `planning`)", "",
               "| figure | value |", "|---|---|"]  # fmt: skip
-    lines += [f"| `{key}` | {value} |" for key, value in bench.items()]
+    lines += [f"| `{key}` | {value} |" for key, value in {**machine(), **bench}.items()]
     lines += ["", AGREEMENT_INTRO, ""]
     if cases:
         agree = [c for c in cases if c["arm_valid"] == c["floating_valid"]]

@@ -88,7 +88,7 @@ def machine() -> dict[str, Any]:
     try:
         usable = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
-        usable = os.cpu_count()
+        usable = os.cpu_count() or 1
     try:
         load = round(os.getloadavg()[0], 2)
     except (AttributeError, OSError):

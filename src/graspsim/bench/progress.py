@@ -13,7 +13,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import TextIO
+from typing import Any, TextIO
 
 Report = Callable[[int, int, str], None]
 
@@ -38,7 +38,7 @@ class BenchProgress:
         self.every_s = every_s
         self.enabled = enabled
         self.live = enabled and self.stream.isatty()
-        self._bar = None
+        self._bar: Any = None  # a rich Progress while live
         self._start = time.monotonic()
 
     def __enter__(self) -> BenchProgress:
@@ -74,13 +74,14 @@ class BenchProgress:
             return
         started = last = time.monotonic()
         title = f"{name} ({index}/{count})"
-        if self._bar is not None:
-            task = self._bar.add_task(f"{self.label} {title}", total=None, what="")
+        bar = self._bar
+        if bar is not None:
+            task = bar.add_task(f"{self.label} {title}", total=None, what="")
 
-            def report(done: int, total: int, what: str) -> None:
-                self._bar.update(task, completed=done, total=total, what=what)
+            def live(done: int, total: int, what: str) -> None:
+                bar.update(task, completed=done, total=total, what=what)
 
-            yield report
+            yield live
             return
         self._write(f"{title} started")
 

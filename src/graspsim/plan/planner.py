@@ -64,9 +64,8 @@ from graspsim.scene.arm_world import ArmWorld
 from graspsim.sim.actions import ACTIONS
 from graspsim.sim.actions.base import ActionPlan
 from graspsim.sim.actions.pour import plan_pour
-from graspsim.sim.judge import Verdict
+from graspsim.sim.results import LiftMetrics, LiftResult, Verdict
 from graspsim.sim.schedule import Schedule, lift_schedule
-from graspsim.sim.trial import LiftResult
 
 ActionPlanner = Callable[..., ActionPlan]
 
@@ -220,10 +219,10 @@ class ArmPlanner:
         mujoco.mj_kinematics(world.model, d)
         return LiftResult(
             Verdict(True, "ok"),
-            {},
+            LiftMetrics(),
+            grasp,
             held=True,
             lifted_mount_target=np.asarray(lifted_target).copy(),
-            grasp_world=grasp,
         )
 
     def _followable(self, plan: ActionPlan, lift: LiftResult, q_lifted: np.ndarray) -> bool:

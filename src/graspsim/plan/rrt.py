@@ -152,6 +152,7 @@ def plan_path(
         raise NoPath("the start or the goal configuration is in collision")
     resolution = settings.resolution
     for attempt in range(1, settings.attempts + 1):
+        waypoints: np.ndarray | None
         if checker.segment_is_free(start, goal, settings.dense_step_rad):
             waypoints = np.stack([start, goal])  # the straight line is free: nothing to plan
         else:
