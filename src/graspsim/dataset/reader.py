@@ -243,7 +243,7 @@ class Dataset:
 
     # ------------------------------------------------------------------ tables
 
-    def to_frame(self):
+    def to_frame(self) -> Any:  # a pandas DataFrame (pandas is imported on use)
         """The feature table: one row per grasp x action, with the columns
         :data:`FRAME_COLUMNS` (pose, object, family, action, label, reason), grasp-major."""
         import pandas as pd
