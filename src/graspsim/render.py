@@ -138,9 +138,11 @@ class VideoRecorder:
         width: int = 640,
         height: int = 480,
         groups: tuple[int, ...] = (0, 1, VISUAL_GROUP),
+        shadows: bool = True,
     ) -> None:
         self.model = model
         self.size = (height, width)
+        self.shadows = shadows
         # One renderer per model: a fast-fidelity world moves between two models of one scene.
         self._renderers: dict[int, mujoco.Renderer] = {}
         self.renderer = self._renderer_for(model)
@@ -153,7 +155,9 @@ class VideoRecorder:
 
     def _renderer_for(self, model: mujoco.MjModel) -> mujoco.Renderer:
         if id(model) not in self._renderers:
-            self._renderers[id(model)] = mujoco.Renderer(model, *self.size)
+            renderer = mujoco.Renderer(model, *self.size)
+            renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = self.shadows
+            self._renderers[id(model)] = renderer
         return self._renderers[id(model)]
 
     def capture(self, data: mujoco.MjData, model: mujoco.MjModel | None = None) -> None:

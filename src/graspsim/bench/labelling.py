@@ -17,8 +17,9 @@ weighs on both sides of every ratio alike. Times are process (CPU) times.
   (each worker builds its worlds before the clock starts; wall time, the only time two
   processes share).
 
-The full run: 12 lift trials and 4 fully labelled grasps per object (72 labels compared); the
-quick run (``quick=True``): 4 and 2 (36 labels), the same figures measured the same way.
+The full run: 12 lift trials and 4 fully labelled grasps on each of the three objects (72 labels
+compared); the quick run (``quick=True``): 4 and 2 on the coke can alone (12 labels), the same
+figures measured the same way.
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ from graspsim.sim.label import label_in_world
 from graspsim.sim.trial import run_lift
 
 DEFAULT_OBJECTS = ("coke_can", "mug_classic", "glass_tumbler")
+QUICK_OBJECTS = ("coke_can",)  # the quick run fits the README's five-minute main job
 FIDELITIES = ("fast", "reference")
 # (lift trials, fully labelled grasps) per object: the full run's and the quick run's
 FULL = (12, 4)
@@ -114,10 +116,15 @@ def run(
     report: Report | None = None,
     config: Config = DEFAULT,
 ) -> dict[str, Any]:
-    """The figures (module docstring). ``object_name`` may be a comma list; ``trials`` lift
-    trials and ``min(labelled, trials)`` fully labelled grasps per object (None: the full or
-    the quick run's, :data:`FULL` / :data:`QUICK`)."""
-    names = tuple(object_name.split(",")) if object_name else DEFAULT_OBJECTS
+    """The figures (module docstring). ``object_name`` may be a comma list (None: the full or
+    the quick run's objects); ``trials`` lift trials and ``min(labelled, trials)`` fully
+    labelled grasps per object (None: the full or the quick run's, :data:`FULL` /
+    :data:`QUICK`)."""
+    names = (
+        tuple(object_name.split(","))
+        if object_name
+        else (QUICK_OBJECTS if quick else DEFAULT_OBJECTS)
+    )
     default_trials, default_labelled = QUICK if quick else FULL
     trials = default_trials if trials is None else trials
     labelled = min(default_labelled if labelled is None else labelled, trials)

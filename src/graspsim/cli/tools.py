@@ -46,8 +46,8 @@ def register(commands: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     bench.add_argument(
         "--quick", action="store_true",
-        help="the short run: 4 lift trials and 2 fully labelled grasps per object instead of "
-        "12 and 4; the same figures, marked bench_mode: quick",
+        help="the short run: 4 lift trials and 2 fully labelled grasps on coke_can instead of "
+        "12 and 4 on each default object; the same figures, marked bench_mode: quick",
     )  # fmt: skip
     bench.add_argument(
         "--section", action="append", default=None,

@@ -173,7 +173,10 @@ def _video_recorder(world: ArmWorld):
     camera = orbit_camera(np.array([-0.3, 0.0, 0.92]), 0.6, azimuth=150.0, elevation=-22.0)
     tick_s = world.config.trial.control_period_steps * world.model.opt.timestep
     width, height = VIDEO_SIZE
-    return VideoRecorder(world.model, tick_s, camera, fps=20.0, width=width, height=height)
+    # No shadows: the arm's meshes made the shadow pass two thirds of a CPU-rendered frame.
+    return VideoRecorder(
+        world.model, tick_s, camera, fps=20.0, width=width, height=height, shadows=False
+    )
 
 
 def _candidates(

@@ -113,6 +113,9 @@ def kitchen_arena(config: Config = DEFAULT, *, with_props: bool = True) -> mjcf.
     )  # fmt: skip
     root.visual.headlight.set_attributes(ambient=[0.35, 0.35, 0.35], diffuse=[0.5, 0.5, 0.5])
     root.visual.__getattr__("global").set_attributes(offwidth=1280, offheight=960)
+    # Render-only: on a CPU renderer (llvmpipe) shadow maps were 80 % of a frame; one 2048 map
+    # (the fill's, which casts the shadows the eye reads) looks the same at a third of the time.
+    root.visual.quality.set_attributes(shadowsize=2048)
     _contact_defaults(root, physics)
     root.asset.add(
         "texture", name="grid", type="2d", builtin="checker", rgb1=[0.82, 0.82, 0.8],
@@ -124,7 +127,10 @@ def kitchen_arena(config: Config = DEFAULT, *, with_props: bool = True) -> mjcf.
     )  # fmt: skip
     root.asset.add("material", name="grid", texture="grid", texrepeat=[8, 8])
     world = root.worldbody
-    world.add("light", name="key", pos=[0.6, -0.6, 2.2], dir=[-0.3, 0.3, -1], diffuse=[0.7] * 3)
+    world.add(
+        "light", name="key", pos=[0.6, -0.6, 2.2], dir=[-0.3, 0.3, -1], diffuse=[0.7] * 3,
+        castshadow=False,
+    )  # fmt: skip
     world.add("light", name="fill", pos=[-0.8, 0.5, 2.0], dir=[0.4, -0.2, -1], diffuse=[0.3] * 3)
     world.add("geom", name="floor", type="plane", size=[3, 3, 0.1], material="grid")
     # The table's own friction decides its contacts (priority): ceramic or glass on varnished
