@@ -181,6 +181,55 @@ class FastConfig:
     loose_spill_tilt_deg: float = 30.0
 
 
+@dataclass(frozen=True)
+class PerturbationConfig:
+    """Perturbed worlds: how far a real robot's execution and the real object may be from the
+    simulated ones (see :mod:`graspsim.sim.perturb`, ``graspsim trial --perturb K``).
+
+    World k of ``trials`` is drawn by ``numpy.random.default_rng((seed, k))``, whatever the
+    grasp: the grasp frame is offset by ``t ~ N(0, translation_sigma_m^2 I3)`` and turned by the
+    rotation vector ``r ~ N(0, (rotation_sigma_deg)^2 I3)`` (both in the grasp frame); friction
+    (object colliders, gripper pads, table), the object's mass (and its inertia with it) and
+    the finger force are scaled by factors drawn uniformly from their ``(lo, hi)``; and, if
+    ``vary_contents``, a container's particles are filled on a lattice shifted by its own seed.
+
+    A perturbed grasp is executed as a robot executes its miss: the hand approaches the perturbed
+    target and may shove the object; only a start pose whose open hand is more than
+    ``deep_collision_m`` inside the object or the table is refused (``collision``), and the
+    approach's shove is not judged (no ``approach_collision``). An action is robustly valid when
+    its success rate over the worlds is at least ``valid_threshold``. ``trials`` 0: none.
+    """
+
+    trials: int = 0  # K perturbed worlds per grasp (0: none)
+    seed: int = 0
+    translation_sigma_m: float = 0.002  # per axis of the grasp frame
+    rotation_sigma_deg: float = 2.0  # per axis of the grasp frame
+    friction_scale: tuple[float, float] = (0.7, 1.3)
+    mass_scale: tuple[float, float] = (0.8, 1.2)
+    finger_force_scale: tuple[float, float] = (0.9, 1.1)
+    vary_contents: bool = True
+    deep_collision_m: float = 0.005  # an open hand deeper than this in something is refused
+    valid_threshold: float = 0.8  # robustly valid: success rate >= this
+
+    def __post_init__(self) -> None:
+        if self.trials < 0:
+            raise InputError(f"perturbation.trials must be >= 0, got {self.trials}")
+        if self.seed < 0:
+            raise InputError(f"perturbation.seed must be >= 0, got {self.seed}")
+        for name in ("translation_sigma_m", "rotation_sigma_deg", "deep_collision_m"):
+            value = getattr(self, name)
+            if not value >= 0.0:  # NaN fails too
+                raise InputError(f"perturbation.{name} must be >= 0, got {value}")
+        for name in ("friction_scale", "mass_scale", "finger_force_scale"):
+            lo, hi = getattr(self, name)
+            if not 0.0 < lo <= hi:
+                raise InputError(f"perturbation.{name} must be 0 < lo <= hi, got {(lo, hi)}")
+        if not 0.0 <= self.valid_threshold <= 1.0:
+            raise InputError(
+                f"perturbation.valid_threshold must be in [0, 1], got {self.valid_threshold}"
+            )
+
+
 FIDELITIES = ("fast", "reference")
 
 
@@ -198,6 +247,7 @@ class Config:
     trial: TrialConfig = field(default_factory=TrialConfig)
     lift: LiftCriteria = field(default_factory=LiftCriteria)
     actions: ActionConfig = field(default_factory=ActionConfig)
+    perturbation: PerturbationConfig = field(default_factory=PerturbationConfig)
 
     def __post_init__(self) -> None:
         if self.fidelity not in FIDELITIES:

@@ -63,15 +63,37 @@ def _hull_bounds(hulls: list[np.ndarray], points: np.ndarray) -> np.ndarray:
     return nearest
 
 
-def place_contents(record: ObjectRecord, config: ContentsConfig, count: int) -> Contents | None:
-    """The spheres that fill ``record`` (None for an object without an opening or cavity)."""
+def place_contents(
+    record: ObjectRecord, config: ContentsConfig, count: int, *, seed: int | None = None
+) -> Contents | None:
+    """The spheres that fill ``record`` (None for an object without an opening or cavity).
+
+    ``seed``: another placement of the same ``count`` spheres, for perturbed worlds: the
+    lattice is shifted along x and y by ``U(0, pitch)`` each, drawn by
+    ``numpy.random.default_rng(seed)``; a shift that fits fewer than ``count`` spheres falls
+    back to the unshifted lattice, so every placement of an object has the same particles."""
+    if seed is not None:
+        shift = np.random.default_rng(seed).uniform(0.0, 1.0, 2)
+        shifted = _place(record, config, count, shift)
+        if shifted is not None and len(shifted) == count:
+            return shifted
+    return _place(record, config, count, np.zeros(2))
+
+
+def _place(
+    record: ObjectRecord, config: ContentsConfig, count: int, shift: np.ndarray
+) -> Contents | None:
+    """:func:`place_contents` on the lattice shifted by ``shift`` (in pitches) along x and y."""
     if record.opening is None or count <= 0:
         return None
     radius = particle_radius(record, config)
     pitch = 2 * radius + config.gap_m
     lower, upper = record.mesh.bounds
     rim_z = record.opening.center_m[2]
-    axes = [np.arange(lower[i] + radius, upper[i] - radius + 1e-9, pitch) for i in range(2)]
+    axes = [
+        np.arange(lower[i] + radius + shift[i] * pitch, upper[i] - radius + 1e-9, pitch)
+        for i in range(2)
+    ]
     heights = np.arange(radius + config.gap_m, rim_z - radius, pitch)
     if not all(len(a) for a in axes) or not len(heights):
         return None

@@ -175,6 +175,32 @@ class TrialWorld(ObjectWorld):
     def _activate_primary(self) -> None:
         self._active = self._primary
 
+    def fill_settings(self) -> tuple[ContentsConfig, int]:
+        """The contents settings and particle count that :meth:`build` filled this world with
+        (fast fidelity's fewer, larger spheres where contents have a model of their own)."""
+        count = self.config.fast.particle_count
+        if self.contents_separate and count:
+            return _fewer_particles(self.config, count), count
+        return self.config.contents, self.config.contents.count
+
+    def start(self) -> tuple[np.ndarray, np.ndarray]:
+        """The settled start: ``(start_state, T_world_object)`` (for :meth:`restore_start`)."""
+        return self.start_state.copy(), self._start_object_pose.copy()
+
+    def restore_start(self, start: tuple[np.ndarray, np.ndarray]) -> None:
+        """Put back a start taken by :meth:`start`, exactly."""
+        self.start_state, self._start_object_pose = start[0].copy(), start[1].copy()
+
+    def resettle(self) -> None:
+        """Settle the start state again in the models as they are now (a perturbed world's
+        masses, frictions and particle placement): the object comes to rest as it would."""
+        self._settle_start()
+
+    def scenes(self) -> list[CompiledScene]:
+        """Every compiled model of this world, the primary first (a perturbed world changes
+        them all alike)."""
+        return self._scenes()
+
     def collision_world(self) -> TrialWorld:
         """The world whose colliders are the object's full hulls: this one, unless the fidelity
         thinned them (``fast.max_hull_vertices``). Collision checks that decide which grasps

@@ -13,7 +13,7 @@ import numpy as np
 
 from graspsim.assets.grippers import DEFAULT_GRIPPER, GripperSpec
 from graspsim.assets.objects import ObjectRecord, get_object
-from graspsim.config import DEFAULT, Config
+from graspsim.config import DEFAULT, Config, LiftCriteria
 from graspsim.errors import InputError
 from graspsim.frames import normalize_pose7
 from graspsim.sampling.width import closing_width
@@ -52,16 +52,18 @@ def label_in_world(
     on_tick: Callable[[TrialWorld], None] | None = None,
     *,
     video: str | Path | None = None,
+    lift_criteria: LiftCriteria | None = None,
 ) -> LabelResult:
     """Labels of one checked grasp (pose7, object frame) for ``lift`` and each of ``actions``.
 
     The bulk entry point (datasets call it per grasp on a world built once per object): the
     grasp is simulated once and each action rolls out from the lifted snapshot whenever the
     object is still held (``lift_failed`` otherwise: it was not held at all). ``video``: also
-    film the lift and every rollout to this mp4.
+    film the lift and every rollout to this mp4. ``lift_criteria``: judge the lift by these
+    instead of the world's config (a perturbed world's, :mod:`graspsim.sim.perturb`).
     """
     if video is None:
-        return _label(world, pose, actions, on_tick)
+        return _label(world, pose, actions, on_tick, lift_criteria)
     from graspsim.render import VideoRecorder
 
     camera = video_camera(world, object_to_world(world, pose))
@@ -74,7 +76,7 @@ def label_in_world(
             on_tick(w)
 
     try:
-        results = _label(world, pose, actions, film)
+        results = _label(world, pose, actions, film, lift_criteria)
         if not recorder.frames:  # judged before any physics (collision): show the pose
             world.place_gripper(object_to_world(world, pose))
             world.set_state(world.start_state)
@@ -90,8 +92,9 @@ def _label(
     pose: np.ndarray,
     actions: Sequence[str],
     on_tick: Callable[[TrialWorld], None] | None,
+    lift_criteria: LiftCriteria | None = None,
 ) -> LabelResult:
-    lift = run_lift(world, pose, on_tick=on_tick)
+    lift = run_lift(world, pose, on_tick=on_tick, criteria=lift_criteria)
     results: dict[str, ActionResult] = {}
     for name in actions:
         if name == "lift":
@@ -120,12 +123,22 @@ def label_grasp(
 
     The checked entry point of ``graspsim trial``, and its JSON: ``actions`` is parsed, the
     pose checked (a grasp wider than the opening is refused), and ``video`` rendered if asked.
+    With ``config.perturbation.trials`` K > 0, the grasp is also labelled in K perturbed worlds
+    (:mod:`graspsim.sim.perturb`) and each action's result (``lift`` too) gains ``"robust"``:
+    ``{"trials", "successes", "rate", "valid", "interval", "reasons"}``; the nominal label is
+    unchanged.
     """
     record = object_name if isinstance(object_name, ObjectRecord) else get_object(object_name)
     wanted = parse_actions(actions)
     pose = check_grasp(record, np.asarray(pose, dtype=float), gripper)
     world = world or TrialWorld.build(record, config, gripper=gripper)
     results = label_in_world(world, pose, wanted, video=video).to_dict()
+    if world.config.perturbation.trials > 0:
+        from graspsim.sim.perturb import robust_labels
+
+        tally = robust_labels(world, pose, wanted, world.config.perturbation)
+        for name, rate in tally.rates().items():
+            results[name]["robust"] = rate.to_dict()
     return {
         "object": record.name,
         "pose": [round(float(v), 6) for v in pose],

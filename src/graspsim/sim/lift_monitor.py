@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from graspsim.config import LiftCriteria
 from graspsim.frames import invert_transform
 from graspsim.scene.world import ObjectWorld
 from graspsim.sim.results import LiftMetrics
@@ -47,9 +48,16 @@ def _round(value: float, digits: int = 6) -> float:
 class LiftMonitor:
     """The metrics of one lift, read from ``world`` as the ticks of ``schedule`` run."""
 
-    def __init__(self, world: ObjectWorld, schedule: Schedule, *, contact_every: int = 1) -> None:
+    def __init__(
+        self,
+        world: ObjectWorld,
+        schedule: Schedule,
+        *,
+        contact_every: int = 1,
+        criteria: LiftCriteria | None = None,
+    ) -> None:
         self.world = world
-        self.criteria = world.config.lift
+        self.criteria = world.config.lift if criteria is None else criteria
         self.close_tick = schedule.phases["close"]
         self.lift_tick = schedule.phases["lift"]
         self.contact_every = contact_every

@@ -13,6 +13,7 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
+from graspsim.config import LiftCriteria
 from graspsim.frames import normalize_pose7
 from graspsim.scene.hand_world import TrialWorld, object_to_world
 from graspsim.scene.world import ObjectWorld
@@ -25,15 +26,23 @@ FrameCallback = Callable[[TrialWorld], None]
 
 
 def run_lift(
-    world: TrialWorld, grasp_object: np.ndarray, on_tick: FrameCallback | None = None
+    world: TrialWorld,
+    grasp_object: np.ndarray,
+    on_tick: FrameCallback | None = None,
+    *,
+    criteria: LiftCriteria | None = None,
 ) -> LiftResult:
     """Run the lift trial of the grasp ``grasp_object`` (pose7 in the object frame).
 
     ``on_tick`` is called after every control tick (for rendering); it must not change state.
+    ``criteria``: judge by these instead of ``world.config.lift`` (a perturbed grasp is judged
+    as executed, :func:`graspsim.sim.perturb.executed_criteria`: a deep overlap alone refuses
+    it, the approach may shove the object).
     """
     world.set_state(world.start_state)  # the primary model, at the settled start
     m, d = world.model, world.data
-    config, criteria = world.config.trial, world.config.lift
+    config = world.config.trial
+    criteria = world.config.lift if criteria is None else criteria
     grasp_world = object_to_world(world, normalize_pose7(grasp_object))
     if world.collision_world().open_gripper_collides(grasp_world, criteria.collision_depth_m):
         metrics = LiftMetrics(collision=True)
@@ -50,7 +59,9 @@ def run_lift(
     d.ctrl[world.finger_actuators] = world.gripper.open_ctrl
     mujoco.mj_forward(m, d)
 
-    monitor = LiftMonitor(world, schedule, contact_every=config.contact_check_ticks)
+    monitor = LiftMonitor(
+        world, schedule, contact_every=config.contact_check_ticks, criteria=criteria
+    )
     stopped = False
     for tick in range(len(schedule)):
         if monitor.before_tick(tick):
@@ -63,7 +74,7 @@ def run_lift(
         if on_tick is not None:
             on_tick(world)
     metrics = monitor.finish(tick_steps, stopped=stopped)
-    return judged_lift(world, metrics, mount_targets[-1], grasp_world, schedule)
+    return judged_lift(world, metrics, mount_targets[-1], grasp_world, schedule, criteria)
 
 
 def judged_lift(
@@ -72,10 +83,12 @@ def judged_lift(
     mount_target: np.ndarray,
     grasp_world: np.ndarray,
     schedule: Schedule | None = None,
+    criteria: LiftCriteria | None = None,
 ) -> LiftResult:
-    """Judge a finished lift by its ``metrics``; if the object is held, keep the lifted snapshot
-    (state, last mount target, time) that the actions start from."""
-    verdict = judge_lift(metrics, world.config.lift)
+    """Judge a finished lift by its ``metrics`` (by ``criteria``, default the world's config);
+    if the object is held, keep the lifted snapshot (state, last mount target, time) that the
+    actions start from."""
+    verdict = judge_lift(metrics, world.config.lift if criteria is None else criteria)
     held = verdict.reason in HELD_REASONS
     return LiftResult(
         verdict,
