@@ -94,3 +94,32 @@ def test_bench_reports_both_fidelities_and_their_ratios(capsys):
 def test_bench_refuses_an_unknown_section(capsys):
     assert main(["bench", "--section", "juggling"]) == 2
     assert capsys.readouterr().err.startswith("error: unknown bench section")
+
+
+def test_trial_perturb_reports_robust_rates_beside_the_nominal_label(capsys):
+    argv = ["trial", "coke_can", "--pose", *SIDE, "--perturb", "3", "--perturb-seed", "1"]
+    assert main([*argv, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    lift = data["results"]["lift"]
+    assert lift["valid"] is True and lift["reason"] == "ok"  # the nominal label, as ever
+    robust = lift["robust"]
+    assert robust["trials"] == 3 and 0 <= robust["successes"] <= 3
+    assert robust["valid"] == (robust["rate"] >= 0.8)
+    lo, hi = robust["interval"]
+    assert 0.0 <= lo <= robust["rate"] <= hi <= 1.0
+    assert main(argv) == 0
+    line = capsys.readouterr().out.strip()
+    assert line.startswith("lift: valid (ok) · robust ") and "/3 = " in line, line
+
+
+@pytest.mark.parametrize(
+    ("flags", "match"),
+    [
+        (["--perturb", "0"], "at least 1"),
+        (["--perturb", "65"], "--perturb-max"),
+        (["--perturb", "2", "--perturb-max", "1"], "--perturb-max"),
+        (["--perturb", "2", "--perturb-seed", "-1"], "--perturb-seed"),
+    ],
+)
+def test_bad_perturbation_counts_are_refused(capfd, flags, match):
+    _refused(capfd, ["trial", "coke_can", "--pose", *SIDE, *flags], match)

@@ -35,16 +35,57 @@ def cmd_grasps_sample(args: argparse.Namespace) -> int:
     return 0
 
 
+# The most perturbed worlds a trial runs unless --perturb-max raises it: 64 lifts and actions
+# take minutes per grasp.
+PERTURB_MAX = 64
+
+
+def perturbation_config(trials: int | None, seed: int, most: int):
+    """The default :class:`~graspsim.config.Config` with ``trials`` perturbed worlds of ``seed``
+    (``None``: none); a count below 1 or above ``most`` is refused."""
+    from dataclasses import replace
+
+    from graspsim.config import DEFAULT
+    from graspsim.errors import InputError
+
+    if trials is None:
+        return DEFAULT
+    if trials < 1:
+        raise InputError(f"--perturb must be at least 1, got {trials}")
+    if trials > most:
+        raise InputError(
+            f"--perturb {trials} is more than {most} perturbed worlds a grasp; "
+            "raise the limit with --perturb-max N"
+        )
+    if seed < 0:
+        raise InputError(f"--perturb-seed must be >= 0, got {seed}")
+    return replace(DEFAULT, perturbation=replace(DEFAULT.perturbation, trials=trials, seed=seed))
+
+
+def robust_text(robust: dict) -> str:
+    """``robust 7/8 = 0.88 [0.53, 0.98] valid``."""
+    lo, hi = robust["interval"]
+    verdict = "valid" if robust["valid"] else "invalid"
+    return (
+        f"robust {robust['successes']}/{robust['trials']} = {robust['rate']:.2f} "
+        f"[{lo:.2f}, {hi:.2f}] {verdict}"
+    )
+
+
 def cmd_trial(args: argparse.Namespace) -> int:
     from graspsim.sim.label import label_grasp
 
-    result = label_grasp(args.object, args.pose, args.action, video=args.video)
+    config = perturbation_config(args.perturb, args.perturb_seed, args.perturb_max)
+    result = label_grasp(args.object, args.pose, args.action, video=args.video, config=config)
     if args.json:
         print_json(result)
         return 0
     for action, outcome in result["results"].items():
         state = "valid" if outcome["valid"] else "invalid"
-        print(f"{action}: {state} ({outcome['reason']})")
+        line = f"{action}: {state} ({outcome['reason']})"
+        if "robust" in outcome:
+            line += " · " + robust_text(outcome["robust"])
+        print(line)
     if args.video:
         print(f"wrote {args.video}")
     return 0
@@ -82,5 +123,19 @@ def register(commands: argparse._SubParsersAction) -> None:
         help="lift, clean, serve, pour, push, pull, a comma list, or all (the five)",
     )  # fmt: skip
     trial.add_argument("--video", default=None, help="write the rollout to this mp4")
+    trial.add_argument(
+        "--perturb", type=int, default=None, metavar="K",
+        help="also label the grasp in K perturbed worlds (pose noise, friction, mass, finger "
+        "force, contents: graspsim.config.PerturbationConfig) and report each action's robust "
+        "success rate; the nominal label stays the label",
+    )  # fmt: skip
+    trial.add_argument(
+        "--perturb-seed", type=int, default=0, metavar="S",
+        help="world k is drawn from (S, k) alone (default 0)",
+    )  # fmt: skip
+    trial.add_argument(
+        "--perturb-max", type=positive_int, default=PERTURB_MAX, metavar="N",
+        help=f"refuse --perturb above N (default {PERTURB_MAX})",
+    )  # fmt: skip
     trial.add_argument("--json", action="store_true")
     trial.set_defaults(run=cmd_trial)
