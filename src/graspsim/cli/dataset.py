@@ -9,7 +9,8 @@ from graspsim.cli.common import add_command, positive_int, print_json
 
 GENERATE_FLAGS = (
     "objects", "grasps_per_object", "sampler", "uniform_share", "grasps", "actions", "seed",
-    "chunk_size", "fidelity", "workers", "backend", "ray_address", "out",
+    "chunk_size", "fidelity", "perturb", "perturb_seed", "perturb_max", "workers", "backend",
+    "ray_address", "out",
 )  # fmt: skip
 
 
@@ -78,6 +79,20 @@ def cmd_inspect(args: argparse.Namespace) -> int:
                   *[_share(summary["actions"][a]["n_valid"], summary["n_grasps"])
                     for a in actions], style="bold")  # fmt: skip
     console.print(table)
+    robust = {a: row["robust"] for a, row in summary["actions"].items() if "robust" in row}
+    if robust:
+        worlds = max(r["trials"] for r in robust.values())
+        beside = Table(title=f"valid grasps: nominal, and robust (success rate over {worlds} "
+                       "perturbed worlds at least the threshold)")  # fmt: skip
+        for column in ("action", "nominal", "robust", "success rate"):
+            beside.add_column(column, justify="left" if column == "action" else "right")
+        for action, row in robust.items():
+            nominal = summary["actions"][action]["n_valid"]
+            beside.add_row(
+                action, _share(nominal, summary["n_grasps"]),
+                _share(row["n_valid"], summary["n_grasps"]), f"{row['success_rate']:.2f}",
+            )  # fmt: skip
+        console.print(beside)
     reasons = Table(title="reasons per action")
     reasons.add_column("action")
     reasons.add_column("reasons (count)")
@@ -95,11 +110,26 @@ def cmd_replay(args: argparse.Namespace) -> int:
     from graspsim.dataset import open as open_dataset
     from graspsim.dataset.replay import replay
 
-    result = replay(open_dataset(args.dataset), args.index, args.action, video=args.output)
+    if args.perturbation is not None and args.output:
+        from graspsim.errors import InputError
+
+        raise InputError("--perturbation replays without a video: drop -o")
+    result = replay(
+        open_dataset(args.dataset), args.index, args.action, video=args.output,
+        perturbation=args.perturbation,
+    )  # fmt: skip
     if args.json:
         print_json(result)  # index, action, stored, replayed, match first
         return 0
     verdict = lambda valid: "valid" if valid else "invalid"  # noqa: E731
+    if args.perturbation is not None:
+        print(
+            f"grasp {result['index']} of {result['object']}, {result['action']}, perturbed world "
+            f"{args.perturbation} of {result['trials']}: stored {verdict(result['stored'])}, "
+            f"replayed {verdict(result['replayed'])} ({result['replayed_reason']}): "
+            + ("match" if result["match"] else "MISMATCH")
+        )
+        return 0
     print(
         f"grasp {result['index']} of {result['object']}, {result['action']}: stored "
         f"{verdict(result['stored'])} ({result['stored_reason']}), replayed "
@@ -141,6 +171,13 @@ def register(commands: argparse._SubParsersAction) -> None:
         help="grasps per work unit (default 4; part of the job's random streams)",
     )
     what.add_argument("--fidelity", choices=["fast", "reference"], help="default fast")
+    what.add_argument(
+        "--perturb", type=int, metavar="K",
+        help="also label every grasp in K perturbed worlds (graspsim.config.PerturbationConfig): "
+        "robust/<action>/{trials,successes,valid,outcomes} beside labels/<action>",
+    )  # fmt: skip
+    what.add_argument("--perturb-seed", type=int, metavar="S", help="world k from (S, k); 0")
+    what.add_argument("--perturb-max", type=int, metavar="N", help="refuse --perturb above N (64)")
     how = generate.add_argument_group("how to run it (never changes a label)")
     how.add_argument("--workers", type=positive_int, help="processes (default: all cores)")
     how.add_argument("--backend", choices=["local", "ray"], help="default local")
@@ -169,5 +206,9 @@ def register(commands: argparse._SubParsersAction) -> None:
     replay.add_argument("--index", type=int, required=True, help="the grasp's row")
     replay.add_argument("--action", default="lift", help="lift or an action (default lift)")
     replay.add_argument("-o", "--output", default=None, metavar="out.mp4", help="write a video")
+    replay.add_argument(
+        "--perturbation", type=int, default=None, metavar="K",
+        help="replay perturbed world K of the grasp (a dataset made with generate --perturb)",
+    )  # fmt: skip
     replay.add_argument("--json", action="store_true")
     replay.set_defaults(run=cmd_replay)

@@ -199,6 +199,18 @@ class Dataset:
             decoded[action] = table[self._read(schema.reason_path(action))]
         return decoded
 
+    @cached_property
+    def robust(self) -> dict[str, dict[str, np.ndarray]]:
+        """``action -> {"trials", "successes", "valid", "outcomes"}`` (``schema.ROBUST_COLUMNS``)
+        of a dataset generated with ``--perturb K``; empty otherwise. ``labels`` stays the
+        nominal label."""
+        with self._file() as f:
+            present = [a for a in self.actions if schema.robust_path(a) in f]
+        return {
+            a: {c: self._read(schema.robust_path(a, c)) for c in schema.ROBUST_COLUMNS}
+            for a in present
+        }
+
     @property
     def object_names(self) -> list[str]:
         return [o.name for o in self.objects]
@@ -297,6 +309,11 @@ class Dataset:
                     a: _fraction(self.labels[a][rows].sum(), count) for a in self.actions
                 },
             }
+            if self.robust:
+                summary["objects"][stored.name]["robust_valid_fraction"] = {
+                    a: _fraction(columns["valid"][rows].sum(), count)
+                    for a, columns in self.robust.items()
+                }
         for action in self.actions:
             reasons, counts = np.unique(self.reasons[action], return_counts=True)
             order = np.argsort(-counts, kind="stable")
@@ -306,6 +323,15 @@ class Dataset:
                 "valid_fraction": _fraction(n_valid, n),
                 "reasons": {str(reasons[i]): int(counts[i]) for i in order},
             }
+            if action in self.robust:
+                columns = self.robust[action]
+                n_robust = int(columns["valid"].sum())
+                summary["actions"][action]["robust"] = {
+                    "trials": int(columns["outcomes"].shape[1]),
+                    "n_valid": n_robust,
+                    "valid_fraction": _fraction(n_robust, n),
+                    "success_rate": _fraction(columns["successes"].sum(), columns["trials"].sum()),
+                }
         return summary
 
 
@@ -350,4 +376,11 @@ def differences(a: Dataset, b: Dataset) -> list[str]:
         for name in ma:
             if not np.array_equal(ma[name], mb[name], equal_nan=True):
                 found.append(schema.metrics_path(action, name))
+    if sorted(a.robust) != sorted(b.robust):
+        found.append(f"robust: actions {sorted(a.robust)} != {sorted(b.robust)}")
+        return found
+    for action, robust in a.robust.items():
+        for name, values in robust.items():
+            if not np.array_equal(values, b.robust[action][name]):
+                found.append(schema.robust_path(action, name))
     return found

@@ -18,10 +18,19 @@ from graspsim.errors import InputError
 
 
 def replay(
-    dataset: Dataset, index: int, action: str, video: str | Path | None = None
+    dataset: Dataset,
+    index: int,
+    action: str,
+    video: str | Path | None = None,
+    *,
+    perturbation: int | None = None,
 ) -> dict[str, Any]:
     """``{"index", "action", "stored", "replayed", "match", ...}`` for grasp ``index``;
-    ``metrics_match`` says whether every stored metric of the action was reproduced too."""
+    ``metrics_match`` says whether every stored metric of the action was reproduced too.
+
+    ``perturbation`` k: replay the grasp in perturbed world k instead (drawn again from the
+    file's ``sim.perturbation`` settings and k alone) and compare with the stored
+    ``robust/<action>/outcomes[index, k]``."""
     from graspsim.scene.hand_world import TrialWorld
     from graspsim.sim.label import label_in_world
 
@@ -33,6 +42,8 @@ def replay(
     config = dataset.sim_config
     pose = dataset.poses[index]
     world = TrialWorld.build(record, config)
+    if perturbation is not None:
+        return _replay_perturbed(dataset, index, action, world, perturbation)
     results = label_in_world(world, pose, [action], video=video).to_dict()
     stored = bool(dataset.labels[action][index])
     replayed = bool(results[action]["valid"])
@@ -54,4 +65,36 @@ def replay(
         "replayed_reason": str(results[action]["reason"]),
         "metrics_match": bool(same_metrics),
         "video": None if video is None else str(video),
+    }
+
+
+def _replay_perturbed(
+    dataset: Dataset, index: int, action: str, world: Any, k: int
+) -> dict[str, Any]:
+    """Grasp ``index`` in perturbed world ``k``, against its stored outcome."""
+    from graspsim.sim.perturb import perturbed_labels
+
+    if action not in dataset.robust:
+        raise InputError(
+            f"{dataset.path} holds no perturbed worlds of {action!r} (generate --perturb K)"
+        )
+    columns = dataset.robust[action]
+    trials = int(columns["trials"][index])
+    if not 0 <= k < trials:
+        raise InputError(f"--perturbation {k} out of range: grasp {index} has {trials} worlds")
+    settings = world.config.perturbation
+    ((drawn, labels),) = perturbed_labels(world, dataset.poses[index], [action], settings, [k])
+    stored = bool(columns["outcomes"][index, k])
+    verdict = labels.verdict(action)
+    return {
+        "index": int(index),
+        "action": action,
+        "perturbation": drawn.to_dict(),
+        "stored": stored,
+        "replayed": verdict.valid,
+        "match": stored == verdict.valid,
+        "object": world.record.name,
+        "replayed_reason": verdict.reason,
+        "stored_successes": int(columns["successes"][index]),
+        "trials": trials,
     }

@@ -66,6 +66,19 @@ def metrics_path(action: str, metric: str | None = None) -> str:
     return f"metrics/{action}" if metric is None else f"metrics/{action}/{metric}"
 
 
+# Robust labels (``generate --perturb K``), beside the nominal ``labels/<action>``: each grasp
+# labelled in K perturbed worlds (graspsim.sim.perturb; the settings are the file's
+# config ``sim.perturbation``). Per action: ``trials`` and ``successes`` (N,) int16, ``valid``
+# (N,) bool (successes / trials >= perturbation.valid_threshold), ``outcomes`` (N, K) bool
+# (world k's label; False where k >= trials).
+ROBUST_COLUMNS = ("trials", "successes", "valid", "outcomes")
+
+
+def robust_path(action: str, column: str | None = None) -> str:
+    """The group of ``action``'s robust labels, or one of its :data:`ROBUST_COLUMNS`."""
+    return f"robust/{action}" if column is None else f"robust/{action}/{column}"
+
+
 def geometry_path(index: int) -> str:
     """Object ``index``'s mesh (``vertices``, ``faces``) and ``hulls/<j>``, under OBJECTS."""
     return f"geometry/{index}"

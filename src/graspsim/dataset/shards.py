@@ -16,7 +16,7 @@ import os
 import shutil
 import tempfile
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +38,9 @@ class UnitResult:
     labels: dict[str, np.ndarray]  # action -> (n,) bool
     reasons: dict[str, np.ndarray]  # action -> (n,) str
     metrics: dict[str, dict[str, np.ndarray]]  # action -> metric -> (n,) float32
+    # action -> {"trials", "successes": (n,) int16, "valid": (n,) bool, "outcomes": (n, K) bool}
+    # (schema.ROBUST_COLUMNS); empty without perturbed worlds.
+    robust: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
 
     def __len__(self) -> int:
         return len(self.poses)
@@ -52,9 +55,11 @@ class UnitResult:
         sampler: Sequence[str],
         actions: Sequence[str],
         outcomes: Sequence[Mapping[str, Mapping[str, Any]]],
+        robust: Mapping[str, Mapping[str, np.ndarray]] | None = None,
     ) -> UnitResult:
         """Columns from ``label_in_world`` results, one per grasp. Metrics are flattened
-        (:func:`~graspsim.dataset.schema.flatten_metrics`); a metric absent for a grasp is NaN."""
+        (:func:`~graspsim.dataset.schema.flatten_metrics`); a metric absent for a grasp is NaN.
+        ``robust``: the perturbed worlds' columns per action (:attr:`robust`)."""
         n = len(outcomes)
         labels, reasons, metrics = {}, {}, {}
         for action in actions:
@@ -76,6 +81,7 @@ class UnitResult:
             labels=labels,
             reasons=reasons,
             metrics=metrics,
+            robust={a: dict(columns) for a, columns in (robust or {}).items()},
         )
 
     # A unit file is an .npz of a few packed arrays (one read per kind, not per column):
@@ -97,7 +103,18 @@ class UnitResult:
             ),
             "metric_names": np.array(names, dtype=str),
             "metrics": np.stack(columns, axis=1) if columns else np.zeros((n, 0), np.float32),
+            **self._robust_arrays(),
         }
+
+    def _robust_arrays(self) -> dict[str, np.ndarray]:
+        """``robust_actions`` and, per column, one array stacked over those actions (axis 1)."""
+        if not self.robust:
+            return {}
+        actions = list(self.robust)
+        packed = {"robust_actions": np.array(actions, dtype=str)}
+        for column in schema.ROBUST_COLUMNS:
+            packed[f"robust_{column}"] = np.stack([self.robust[a][column] for a in actions], 1)
+        return packed
 
     @classmethod
     def load(cls, path: Path) -> UnitResult:
@@ -117,6 +134,10 @@ class UnitResult:
             labels={a: members["labels"][:, i] for i, a in enumerate(actions)},
             reasons={a: members["reasons"][:, i] for i, a in enumerate(actions)},
             metrics=metrics,
+            robust={
+                a: {c: members[f"robust_{c}"][:, i] for c in schema.ROBUST_COLUMNS}
+                for i, a in enumerate(members.get("robust_actions", np.zeros(0, str)).tolist())
+            },
         )
 
 

@@ -107,9 +107,12 @@ def write_dataset(
     total = 0
     metric_names: dict[str, set[str]] = {a: set() for a in actions}
     occurred: set[str] = set()
+    robust_worlds = 0  # K, the perturbed worlds per grasp (0: no robust labels)
     for _, path in units:
         unit = UnitResult.load(path)
         total += len(unit)
+        for columns in unit.robust.values():
+            robust_worlds = max(robust_worlds, columns["outcomes"].shape[1])
         for action in actions:
             metric_names[action].update(unit.metrics.get(action, {}))
             occurred.update(unit.reasons[action].tolist())
@@ -142,6 +145,15 @@ def write_dataset(
                 for name in sorted(metric_names[action]):
                     key = schema.metrics_path(action, name)
                     columns[key] = _create(f, key, (total,), np.float32, fillvalue=np.nan)
+                if robust_worlds:
+                    for part, shape, dtype in (
+                        ("trials", (total,), np.int16),
+                        ("successes", (total,), np.int16),
+                        ("valid", (total,), bool),
+                        ("outcomes", (total, robust_worlds), bool),
+                    ):
+                        key = schema.robust_path(action, part)
+                        columns[key] = _create(f, key, shape, dtype)
             block = _Block(columns)
             for index, path in units:
                 unit = UnitResult.load(path)
@@ -162,6 +174,10 @@ def write_dataset(
                         rows[schema.metrics_path(action, name)] = (
                             np.full(n, np.nan, dtype=np.float32) if column is None else column
                         )
+                    if robust_worlds:
+                        robust = unit.robust[action]
+                        for name in schema.ROBUST_COLUMNS:
+                            rows[schema.robust_path(action, name)] = robust[name]
                 block.add(rows, n)
             block.flush()
         fsync(tmp)

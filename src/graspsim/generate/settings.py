@@ -30,8 +30,10 @@ from graspsim.generate.job import (
 
 JOB_KEYS = frozenset({
     "objects", "grasps_per_object", "sampler", "uniform_share", "grasps", "actions", "seed",
-    "chunk_size", "fidelity", "config",
+    "chunk_size", "fidelity", "config", "perturb", "perturb_seed", "perturb_max",
 })  # fmt: skip
+# The most perturbed worlds a grasp unless perturb_max (--perturb-max) raises it.
+PERTURB_MAX = 64
 RUN_KEYS = frozenset({"workers", "backend", "ray_address", "out", "resume", "overwrite"})
 
 
@@ -137,6 +139,22 @@ def _sim_config(settings: Mapping[str, Any]) -> Config:
         if fidelity not in FIDELITIES:
             raise InputError(f"unknown fidelity {fidelity!r} (choose from {', '.join(FIDELITIES)})")
         data["fidelity"] = fidelity
+    trials = _typed(settings, "perturb", int, None)
+    if trials is not None:
+        most = _typed(settings, "perturb_max", int, PERTURB_MAX)
+        if trials < 1:
+            raise InputError(f"perturb must be at least 1, got {trials}")
+        if trials > most:
+            raise InputError(
+                f"perturb {trials} is more than {most} perturbed worlds a grasp; "
+                "raise the limit with --perturb-max N"
+            )
+        data["perturbation"] = {**data["perturbation"], "trials": trials}
+    seed = _typed(settings, "perturb_seed", int, None)
+    if seed is not None:
+        if seed < 0:
+            raise InputError(f"perturb_seed must be >= 0, got {seed}")
+        data["perturbation"] = {**data["perturbation"], "seed": seed}
     return Config.from_dict(data)
 
 

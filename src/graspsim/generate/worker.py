@@ -94,6 +94,35 @@ def label_unit(
     poses, widths, samplers = unit_grasps(unit, world, context.seed)
     # Typed results become the file's columns here, once (JSON-ready dicts, then columns).
     outcomes = [label_in_world(world, pose, context.actions).to_dict() for pose in poses]
+    robust = robust_columns(world, poses, context.actions)
     return UnitResult.from_outcomes(
-        unit.key, unit.object_name, poses, widths, samplers, context.actions, outcomes
+        unit.key, unit.object_name, poses, widths, samplers, context.actions, outcomes, robust
     )
+
+
+def robust_columns(
+    world: TrialWorld, poses: np.ndarray, actions: tuple[str, ...]
+) -> dict[str, dict[str, np.ndarray]]:
+    """Each grasp labelled in the config's K perturbed worlds (:mod:`graspsim.sim.perturb`), as
+    the unit's robust columns per action (``dataset.schema.ROBUST_COLUMNS``); empty for K 0."""
+    from graspsim.sim.perturb import robust_labels
+
+    settings = world.config.perturbation
+    if settings.trials == 0:
+        return {}
+    tallies = [robust_labels(world, pose, actions, settings) for pose in poses]
+    n, k = len(poses), settings.trials
+    columns = {}
+    for action in actions:
+        outcomes = np.zeros((n, k), dtype=bool)
+        for row, tally in enumerate(tallies):
+            done = tally.outcomes[action]
+            outcomes[row, : len(done)] = done
+        rates = [tally.rate(action) for tally in tallies]
+        columns[action] = {
+            "trials": np.array([r.trials for r in rates], dtype=np.int16),
+            "successes": np.array([r.successes for r in rates], dtype=np.int16),
+            "valid": np.array([r.valid for r in rates], dtype=bool),
+            "outcomes": outcomes,
+        }
+    return columns
