@@ -10,9 +10,11 @@ from scipy.spatial.transform import Rotation
 from graspsim.assets.objects import get_object
 from graspsim.config import DEFAULT
 from graspsim.sampling.antipodal import frame_from_axes
+from graspsim.scene import TABLE_TOP_Z, TARGET_GLASS_CENTER
 from graspsim.scene.hand_world import TrialWorld, object_to_world
 from graspsim.sim.actions import pour
 from graspsim.sim.actions.base import restore_lifted
+from graspsim.sim.schedule import target_pose_world
 from graspsim.sim.trial import run_lift
 
 
@@ -61,13 +63,55 @@ def test_the_mirrored_pour_tips_the_other_way_and_says_so():
     world = TrialWorld.build(get_object("coke_can"), DEFAULT)
     lift = run_lift(world, _pose([0, 0, 0.06], [0, 1, 0], [-1, 0, 0]))
     tilts = {}
-    for mirrored in (False, True):
+    for variant, mirrored in ((0, False), (1, True)):
         restore_lifted(world, lift)
-        plan = pour.plan_pour(world, lift, mirrored=mirrored)
+        plan = pour.plan_pour(world, lift, variant)
         assert plan.info["mirrored"] is mirrored
+        assert plan.info["variant"] == pour.VARIANTS[variant]
         tilts[mirrored] = plan.schedule.mount[-1][3]  # the final tilt about world x
     assert tilts[False] == pytest.approx(-tilts[True])
     assert abs(tilts[False]) == pytest.approx(np.radians(DEFAULT.actions.pour_tilt_deg))
+
+
+def test_the_tilt_profile_starts_and_ends_at_rest_and_pours_at_a_steady_rate():
+    tick_s = DEFAULT.trial.control_period_steps * DEFAULT.physics.timestep
+    tilts = pour.tilt_profile(DEFAULT.actions, tick_s)
+    rates = np.diff(tilts) / tick_s
+    assert tilts[0] < 1.0 and tilts[-1] == pytest.approx(180.0)
+    assert (rates >= -1e-9).all()
+    assert rates[0] < 10 and rates[-1] < 10  # from rest, to rest (deg/s)
+    middle = rates[int(1.0 / tick_s) : int(1.8 / tick_s)]  # 40 to 142 deg: the contents leave
+    assert middle == pytest.approx(60.0, rel=0.02)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("variant", range(len(pour.VARIANTS)))
+def test_the_lip_stays_over_the_glass_while_the_object_tips(variant):
+    """From the plan's own targets: the lip, carried rigidly by the hand, keeps its place over
+    the glass (a few mm: the hand sags under the load) and stays above the rim."""
+    world = TrialWorld.build(get_object("coke_can"), DEFAULT)
+    lift = run_lift(world, _pose([0, 0, 0.06], [0, 1, 0], [1, 0, 0]))
+    restore_lifted(world, lift)
+    opening, normal = pour.opening_world(world)
+    plan = pour.plan_pour(world, lift, variant)
+    axis = pour.tilt_axis(world, opening)
+    if pour.VARIANTS[variant].startswith("turned"):
+        axis = np.cross([0.0, 0.0, 1.0], axis)
+    yaw = -float(np.arctan2(axis[1], axis[0]))
+    sense = np.sign(plan.schedule.mount[-1][3])
+    lip = pour.lip_point(world, opening, normal, pour._turn(yaw, sense * np.pi / 2))
+    held = target_pose_world(lift.grasp_world, lift.lifted_mount_target)
+    lip_in_hand = np.linalg.solve(held, np.append(lip, 1.0))
+    inner_radius, rim_height = pour.target_glass()
+    start, end = plan.marks["tilt"], plan.marks["pause"]
+    assert end - start > 100  # the tipping takes seconds, not a jump
+    for row in plan.schedule.mount[start:end]:
+        lip_now = (target_pose_world(lift.grasp_world, row) @ lip_in_hand)[:3]
+        assert np.linalg.norm(lip_now[:2] - plan.info["lip_xy"]) < 0.005
+        assert np.linalg.norm(lip_now[:2] - TARGET_GLASS_CENTER[:2]) < inner_radius - 0.01
+        assert (
+            lip_now[2] - TABLE_TOP_Z > rim_height + DEFAULT.actions.pour_height_above_rim_m - 0.005
+        )
 
 
 @pytest.mark.slow

@@ -119,12 +119,23 @@ class LiftCriteria:
 class ActionConfig:
     """Scripted action rollouts and their physical criteria (see :mod:`graspsim.sim.actions`)."""
 
-    # pour
-    pour_tilt_deg: float = 180.0  # tipped right over: see sim/actions/pour.py
-    pour_tilt_duration_s: float = 1.0
+    # pour: the mouth's lip is brought over the glass, then the object is tipped about it
+    # (sim/actions/pour.py). The tilt follows ``pour_profile``: (seconds, degrees) knots,
+    # linear between them (a steady 60 deg/s while the contents leave, so that they leave as a
+    # stream, not a gulp), smoothed over ``pour_profile_smoothing_s`` so it starts and ends at rest.
+    pour_profile: tuple[tuple[float, float], ...] = (
+        (0.0, 0.0), (0.5, 40.0), (2.2, 142.0), (2.6, 180.0),
+    )  # fmt: skip
+    pour_profile_smoothing_s: float = 0.2
     pour_pause_s: float = 1.0
-    pour_height_above_rim_m: float = 0.02
-    pour_min_fraction: float = 0.25  # of the particles must land in the glass
+    pour_lip_from_centre_m: float = 0.012  # the lip, this far short of the glass's axis
+    pour_height_above_rim_m: float = 0.02  # the lip at least this far above the glass rim
+    pour_glass_clearance_m: float = 0.01  # held object and hand: this far clear of the glass
+    pour_lip_descent_m_per_deg: float = 0.002  # the lip sinks at most this fast with the tilt
+    pour_stream_from_deg: float = 45.0  # from this tilt on the hand must keep out of the stream
+    pour_stream_radius_m: float = 0.015  # the stream's column, just ahead of the lip
+    pour_min_fraction: float = 0.5  # of the contents must end in the glass
+    pour_max_spilled_fraction: float = 0.2  # of the contents may end elsewhere (table, hand)
     mouth_inset_m: float = 0.002  # the mouth's cylinder: inner radius less this
     clearance_height_m: float = 0.10
     aim_check_deg: float = 120.0  # tilt at which the palm must stand above the mouth
@@ -132,6 +143,12 @@ class ActionConfig:
     pour_rim_clearance_m: float = 0.03  # the lowest point rises this far above the glass rim
     off_centre_mouth_fraction: float = 0.5  # of the inner radius: a can's mouth tips first
     vertical_closing_sin: float = 0.3  # closing axis this near vertical: tip about world x
+
+    @property
+    def pour_tilt_deg(self) -> float:
+        """The most the pour tips the object: the profile's last knot."""
+        return float(self.pour_profile[-1][1])
+
     # push / pull
     slide_distance_m: float = 0.15
     slide_duration_s: float = 1.5
@@ -273,9 +290,14 @@ def _from_dict(cls: type, data: dict[str, Any]) -> Any:
         if is_dataclass(default):
             value = _from_dict(type(default), value)
         elif isinstance(default, tuple):
-            value = tuple(value)
+            value = _tuples(value)
         kwargs[f.name] = value
     return cls(**kwargs)
+
+
+def _tuples(value: Any) -> Any:
+    """JSON's nested lists back into the nested tuples a frozen config holds."""
+    return tuple(_tuples(v) for v in value) if isinstance(value, (list, tuple)) else value
 
 
 DEFAULT = Config()

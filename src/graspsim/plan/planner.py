@@ -20,8 +20,8 @@ For one grasp (pose7, object frame) and one action, :meth:`ArmPlanner.plan`
    no torso or arm link may touch anything on the way. Where the arm
    cannot keep up, the schedule is slowed down by 2, then 3
    (:func:`~graspsim.plan.retime.stretch`: the same path, slower); the first speed that passes
-   is kept. For ``pour``, each tilt sense (planned, mirrored) is checked; the feasible ones are
-   kept, in that order;
+   is kept. For ``pour``, each of its variants (two tilt axes, two senses each) is checked; the
+   feasible ones are kept, in that order;
 5. plans the transit from the ready pose to the pre-grasp with RRTConnect
    (:mod:`graspsim.plan.rrt`) and times it within the velocity limits
    (:mod:`graspsim.plan.trajectory`).
@@ -63,6 +63,7 @@ from graspsim.sampling.width import closing_width
 from graspsim.scene.arm_world import ArmWorld
 from graspsim.sim.actions import ACTIONS
 from graspsim.sim.actions.base import ActionPlan
+from graspsim.sim.actions.pour import VARIANTS as POUR_VARIANTS
 from graspsim.sim.actions.pour import plan_pour
 from graspsim.sim.results import LiftMetrics, LiftResult, Verdict
 from graspsim.sim.schedule import Schedule, lift_schedule
@@ -102,12 +103,12 @@ class PlannerSettings:
 
 
 def action_planners(action: str) -> list[ActionPlanner]:
-    """The action's planners, in the order the arm tries them (pour: both tilt senses; the
-    lift alone: none)."""
+    """The action's planners, in the order the arm tries them (pour: each of its variants,
+    :data:`~graspsim.sim.actions.pour.VARIANTS`; the lift alone: none)."""
     if action == "lift":
         return []
     if action == "pour":
-        return [plan_pour, functools.partial(plan_pour, mirrored=True)]
+        return [functools.partial(plan_pour, variant=v) for v in range(len(POUR_VARIANTS))]
     return [ACTIONS[action].plan]
 
 

@@ -17,8 +17,9 @@ own velocity (velocity feed-forward): the links pass where the planner checked t
 3. **action**: the action's own planner reads the lifted state and scripts the hand's targets
    (:mod:`graspsim.sim.actions`); the arm follows them by differential IK from the lift's last
    commanded configuration, a :class:`~graspsim.sim.actions.base.Trace` is recorded after every
-   tick and the action's judge decides. A pour that misses the glass is rolled out once more
-   from the lifted snapshot in the mirrored tilt sense, as the floating gripper's is.
+   tick and the action's judge decides. A pour that misses the glass or spills is rolled out
+   once more from the lifted snapshot in its next feasible variant, as the floating gripper's
+   is.
 
 Reasons of the arm's own: ``arm_collision`` when a torso or arm link touched anything but the
 contents (a spilt particle landing on the base is the action's business), in any phase,
@@ -44,6 +45,7 @@ from graspsim.plan.track import track_schedule
 from graspsim.scene.arm_world import ArmWorld
 from graspsim.sim.actions import ACTIONS
 from graspsim.sim.actions.base import Trace
+from graspsim.sim.actions.pour import RETRIED as POUR_RETRIED
 from graspsim.sim.lift_monitor import LiftMonitor
 from graspsim.sim.results import ActionResult, LiftResult
 from graspsim.sim.trial import judged_lift
@@ -154,7 +156,8 @@ def _action(
     lift: LiftResult,
     stepper: _Stepper,
 ) -> ArmActionResult:
-    """The action's feasible variants in turn (pour: retried mirrored on ``missed_target``)."""
+    """The action's feasible variants in turn (pour: the next one tried on ``missed_target``
+    or ``spilled``, as the floating gripper's is)."""
     judge = ACTIONS[action].judge
     q_lifted = plan.lift_joints.joints[-1]
     result: ArmActionResult | None = None
@@ -169,7 +172,7 @@ def _action(
             trace.record(world)
         lag = round(float(tracked.position_error_m.max()), 4)
         result = ArmActionResult(judge(trace, action_plan, world), lag, variant.slowed)
-        if result.result.verdict.reason != "missed_target":
+        if result.result.verdict.reason not in POUR_RETRIED:
             break
     if result is None:
         raise ValueError(f"the plan holds no variant of {action!r} to carry out")

@@ -69,6 +69,12 @@ class Schedule:
             self.mount.append(start + s * np.asarray(delta))
             self.fingers.append(self.fingers[-1])
 
+    def follow(self, targets: np.ndarray) -> None:
+        """Append one mount target per tick (``targets``: (ticks, 6)), the fingers held."""
+        for target in np.asarray(targets, dtype=float):
+            self.mount.append(target.copy())
+            self.fingers.append(self.fingers[-1])
+
     def tug(self, direction: np.ndarray, accel: float, seconds: float) -> None:
         """A there-and-back bump of the translation with peak acceleration ``accel``."""
         start = self.last_mount.copy()

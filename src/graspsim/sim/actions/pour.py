@@ -1,20 +1,31 @@
-"""``pour``: carry the object over the target glass and tip it over, aimed like a person would.
+"""``pour``: bring the mouth's lip over the target glass, then tip the object about the lip.
 
-Motion (world frame, from the lifted snapshot): rise until the object's lowest point clears the
-glass rim; travel, turning about the vertical so that the tilt axis (horizontal, see
-:func:`tilt_axis`) lies along world x, to the spot from which, once tilted by ``pour_tilt_deg``
-about world x, the opening's centre sits ``pour_height_above_rim_m`` above the glass's centre;
-tilt there over ``pour_tilt_duration_s``; hold ``pour_pause_s``.
+Motion (world frame, from the lifted snapshot), as a person pours: rise until the object's
+lowest point clears the glass rim; travel, turning about the vertical so that the tilt axis
+(horizontal, see :func:`tilt_axis`) lies along world x, to the pose where the lip (the point of
+the mouth's rim that goes lowest as the object tips, :func:`lip_point`) hangs over the glass,
+``pour_lip_from_centre_m`` short of its axis; tip following ``pour_profile`` while the hand moves
+so that the lip stays over that spot; hold ``pour_pause_s``.
 
-With ``R = R_x(tilt) R_z(yaw)``, ``g`` the grasp point and ``o`` the opening centre before the
-turn, the grasp point must end at ``g* = p* - R (o - g)`` for the opening to end at ``p*``.
+Tipping about the lip. With ``R(t) = R_x(s t) R_z(yaw)`` (``s`` the sense), ``l`` the lip and
+``g`` the grasp point in the lifted state, and ``L(t)`` the lip's target, the grasp point goes to
+``g(t) = L(t) + R(t) (g - l)``. ``L(t)`` keeps its horizontal place; its height is the lowest
+that keeps every point of the held object and of the hand ``pour_glass_clearance_m`` above the
+glass rim wherever it is over the glass (within its outer radius plus that clearance) and above
+the table, and the lip itself ``pour_height_above_rim_m`` above the rim (:func:`lip_heights`).
+At small tilts the wall below the lip hangs over the glass and holds the lip higher; the lip
+sinks as the tilt grows, no faster than ``pour_lip_descent_m_per_deg``. So the lip is over the
+glass from before anything can leave the mouth until the end.
 
-Aim. A tilt about one axis can go either way; the two senses end in the same pose at 180
-degrees but pour along different paths. The planned sense keeps the hand above the stream: of
-the two, the one in which, at ``aim_check_deg`` of tilt, the palm stands higher above the mouth
-(:func:`tilt_sense`). If that pour misses the glass (and the grasp is neither dropped nor
-blocking the mouth), it is rolled out once more from the lifted snapshot in the mirrored sense;
-``metrics["mirrored"]`` says which was used.
+Variants. A tilt about one axis can go either way, and the axis itself may be the rule's or
+the horizontal one square to it: four :data:`VARIANTS`. Of the two senses, the *planned* one
+keeps the hand above the stream: the one in which, at ``aim_check_deg`` of tilt, the palm
+stands higher above the mouth (:func:`tilt_sense`). Each variant is scored by how far it tips
+before some gripper point would enter the stream (a column of ``pour_stream_radius_m`` just
+ahead of the lip, from ``pour_stream_from_deg`` on: :func:`clear_tilt`); the furthest is
+carried out, the full profile, and physics shows where the contents go. If that pour misses or
+spills (and the grasp is neither dropped nor blocking the mouth), the next variant is rolled
+out from the lifted snapshot; ``metrics["variant"]`` says which was used.
 
 Criteria, in order:
 
@@ -28,8 +39,10 @@ Criteria, in order:
   deepest gripper point lies inside that cylinder, >= 0 exactly when blocked);
 - ``dropped``: at the end the pads no longer both hold the object (``drop_tilt_deg``: the tilt
   from which on they never held it again);
-- ``missed_target``: fewer than ``pour_min_fraction`` of the particles landed in the glass;
-- ``ok``.
+- ``spilled``: more than ``pour_max_spilled_fraction`` of the contents left the object during
+  the pour and ended outside the glass (on the table, the hand, the floor);
+- ``missed_target``: fewer than ``pour_min_fraction`` of the contents ended in the glass;
+- ``ok``: most of what left landed in the glass.
 """
 
 from __future__ import annotations
@@ -41,6 +54,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from graspsim.assets.objects import get_object
+from graspsim.config import ActionConfig
 from graspsim.scene import TABLE_TOP_Z, TARGET_GLASS_CENTER
 from graspsim.scene.hand_world import TrialWorld
 from graspsim.scene.kitchen import TARGET_GLASS_OBJECT
@@ -59,6 +73,11 @@ from graspsim.sim.actions.base import (
 )
 from graspsim.sim.results import ActionResult, LiftResult, Metrics, Verdict
 
+RETRIED = ("missed_target", "spilled")  # outcomes the next variant may do better on
+# The ways to tip a held object, in the order tried: about the rule's axis (tilt_axis) in the
+# planned sense, then mirrored; about the horizontal axis square to it, planned, then mirrored.
+VARIANTS = ("planned", "mirrored", "turned", "turned_mirrored")
+
 
 @dataclass
 class PourMetrics(Metrics):
@@ -67,12 +86,16 @@ class PourMetrics(Metrics):
     blocked_opening: bool
     opening_intrusion_m: float  # depth of the deepest gripper point in the mouth's cylinder
     mirrored: bool  # tipped in the sense opposite to the planned one
+    variant: str = VARIANTS[0]  # which of VARIANTS was carried out
+    clear_tilt_deg: float | None = None  # the tilt up to which the hand is out of the stream
     simulated: bool = True
     tilt_deg: float | None = None  # the most the object tilted
     particles: int | None = None
     particles_poured: int | None = None  # in the glass at the end
-    particles_spilled: int | None = None  # out of the object, not in the glass
+    particles_spilled: int | None = None  # left the object in the pour, not in the glass
     poured_fraction: float | None = None
+    spilled_fraction: float | None = None
+    lip_rise_m: float | None = None  # how much higher the lip started than it ended
     held: bool | None = None  # both pads on it at the end
     drop_tilt_deg: float | None = None  # the tilt it left the pads at (NaN: still held)
 
@@ -92,10 +115,9 @@ def opening_world(world: HandWorld) -> tuple[np.ndarray, np.ndarray]:
     return centre, transform[:3, :3] @ np.asarray(opening.normal)
 
 
-def gripper_points_object_frame(world: HandWorld, per_axis: int = 5) -> np.ndarray:
-    """Points filling every gripper collision box, in the object frame, in the current state."""
+def gripper_points_world(world: HandWorld, per_axis: int = 5) -> np.ndarray:
+    """Points filling every gripper collision box, in world, in the current state."""
     m, d = world.model, world.data
-    world_to_object = np.linalg.inv(world.object_pose_world())
     grid = np.linspace(-1.0, 1.0, per_axis)
     unit = np.stack(np.meshgrid(grid, grid, grid, indexing="ij"), axis=-1).reshape(-1, 3)
     points = []
@@ -103,8 +125,22 @@ def gripper_points_object_frame(world: HandWorld, per_axis: int = 5) -> np.ndarr
         local = unit * m.geom_size[geom]
         rotation = d.geom_xmat[geom].reshape(3, 3)
         points.append(local @ rotation.T + d.geom_xpos[geom])
-    stacked = np.vstack(points)
-    return stacked @ world_to_object[:3, :3].T + world_to_object[:3, 3]
+    return np.vstack(points)
+
+
+def gripper_points_object_frame(world: HandWorld, per_axis: int = 5) -> np.ndarray:
+    """:func:`gripper_points_world`, in the object frame."""
+    world_to_object = np.linalg.inv(world.object_pose_world())
+    points = gripper_points_world(world, per_axis)
+    return points @ world_to_object[:3, :3].T + world_to_object[:3, 3]
+
+
+def held_points_world(world: HandWorld) -> np.ndarray:
+    """The object's hull vertices and the gripper's points, in world, in the current state:
+    what must stay clear of the glass and the table as the object tips."""
+    transform = world.object_pose_world()
+    outline = world.record.outline_vertices @ transform[:3, :3].T + transform[:3, 3]
+    return np.vstack([outline, gripper_points_world(world)])
 
 
 def _mouth_coordinates(world: HandWorld, inset_m: float) -> tuple[np.ndarray, np.ndarray, float]:
@@ -196,8 +232,94 @@ def tilt_sense(world: HandWorld, yaw: float, opening: np.ndarray, check_deg: flo
     return min(lowered, key=lowered.__getitem__)
 
 
-def plan_pour(world: HandWorld, lift: LiftResult, mirrored: bool = False) -> ActionPlan:
-    """The pour from the current (lifted) state; ``mirrored`` tips the other way."""
+def lip_point(world: HandWorld, opening: np.ndarray, normal: np.ndarray, turn: Rotation):
+    """The lip (world): the point of the mouth's inner rim lowest once ``turn`` has tipped
+    the object (for a tilt about a fixed horizontal axis the same point leads at every tilt
+    below 180 degrees, so ``turn`` is taken at 90)."""
+    radius = world.record.require_opening().inner_radius_m
+    first = np.cross(normal, [1.0, 0.0, 0.0])
+    if np.linalg.norm(first) < 0.1:
+        first = np.cross(normal, [0.0, 1.0, 0.0])
+    first /= np.linalg.norm(first)
+    second = np.cross(normal, first)
+    angles = np.linspace(0.0, 2 * np.pi, 72, endpoint=False)
+    rim = opening + radius * (np.outer(np.cos(angles), first) + np.outer(np.sin(angles), second))
+    return rim[np.argmin(turn.apply(rim - opening)[:, 2])]
+
+
+def tilt_profile(settings: ActionConfig, tick_s: float) -> np.ndarray:
+    """The tilt (degrees) at each tick of the tipping: ``pour_profile``'s knots, linear between
+    them, smoothed by a moving average over ``pour_profile_smoothing_s`` (so that the tilt
+    starts and ends at rest); one entry per tick, the last at the full tilt."""
+    times, tilts = np.asarray(settings.pour_profile, dtype=float).T
+    width = max(1, int(round(settings.pour_profile_smoothing_s / tick_s)))
+    ticks = np.arange(-width, int(np.ceil(times[-1] / tick_s)) + width + 1) * tick_s
+    smooth = np.convolve(np.interp(ticks, times, tilts), np.ones(width) / width, mode="valid")
+    return smooth[np.flatnonzero(smooth > 1e-9)[0] :]
+
+
+def lip_heights(
+    relative: np.ndarray, turns: list[Rotation], lip_xy: np.ndarray, settings: ActionConfig
+) -> np.ndarray:
+    """The lip's height (world z) at each of ``turns``: the lowest that keeps the held points
+    (``relative``: world offsets from the lip in the lifted state) clear of the glass and the
+    table and the lip above the rim (module docstring), then raised where needed so that it
+    never sinks faster than ``pour_lip_descent_m_per_deg`` per degree of the turns' grid."""
+    inner_radius, rim_height = target_glass()
+    outer_radius = get_object(TARGET_GLASS_OBJECT).require_opening().outer_radius_m
+    footprint = outer_radius + settings.pour_glass_clearance_m
+    rim_z = TABLE_TOP_Z + rim_height
+    floor = rim_z + settings.pour_height_above_rim_m
+    heights = np.empty(len(turns))
+    for index, turn in enumerate(turns):
+        offsets = turn.apply(relative)
+        over = np.linalg.norm(lip_xy + offsets[:, :2] - TARGET_GLASS_CENTER[:2], axis=1)
+        need = TABLE_TOP_Z + settings.pour_glass_clearance_m - offsets[:, 2].min()
+        if (over <= footprint).any():
+            need = max(
+                need, rim_z + settings.pour_glass_clearance_m - offsets[over <= footprint, 2].min()
+            )
+        heights[index] = max(floor, need)
+    # An upper envelope of slope ``descent`` per step: a kink becomes a ramp, never a jump.
+    steps = np.arange(len(turns))
+    descent = settings.pour_lip_descent_m_per_deg * 180.0 / max(len(turns) - 1, 1)
+    return np.max(heights[None, :] - descent * np.abs(steps[:, None] - steps[None, :]), axis=1)
+
+
+def clear_tilt(
+    relative: np.ndarray,
+    turns: list[Rotation],
+    tilts: np.ndarray,
+    lip_xy: np.ndarray,
+    facing: np.ndarray,
+    heights: np.ndarray,
+    settings: ActionConfig,
+) -> float:
+    """How far the object may tip with the hand out of the stream's way (degrees). The stream
+    leaves over the lip towards ``facing`` (horizontal, unit) and falls into the glass: no
+    gripper point (``relative``: world offsets from the lip in the lifted state) may lie in
+    the vertical cylinder of radius ``r = pour_stream_radius_m`` just ahead of the lip (its
+    axis ``r`` along ``facing`` from the lip), between the glass rim and ``r`` below the lip.
+    Checked from ``pour_stream_from_deg`` on (the contents may leave from there); the answer is
+    the last tilt of ``tilts`` before the first that fails."""
+    _, rim_height = target_glass()
+    rim_z = TABLE_TOP_Z + rim_height
+    radius = settings.pour_stream_radius_m
+    axis_xy = lip_xy + radius * facing[:2]
+    cleared = float(tilts[0])
+    for turn, tilt, height in zip(turns, tilts, heights, strict=True):
+        if tilt >= settings.pour_stream_from_deg:
+            points = turn.apply(relative) + [*lip_xy, height]
+            radial = np.linalg.norm(points[:, :2] - axis_xy, axis=1)
+            below_lip = (points[:, 2] < height - radius) & (points[:, 2] > rim_z)
+            if ((radial <= radius) & below_lip).any():
+                return cleared
+        cleared = float(tilt)
+    return cleared
+
+
+def plan_pour(world: HandWorld, lift: LiftResult, variant: int = 0) -> ActionPlan:
+    """The pour from the current (lifted) state, tipped as ``VARIANTS[variant]`` says."""
     settings = world.config.actions
     plan = ActionPlan(begin_schedule(world, lift))
     schedule = plan.schedule
@@ -208,35 +330,68 @@ def plan_pour(world: HandWorld, lift: LiftResult, mirrored: bool = False) -> Act
         world, settings.mouth_inset_m, settings.clearance_height_m
     )
     grasp = world.data.site_xpos[world.grasp_site].copy()
-    opening, _ = opening_world(world)
+    opening, normal = opening_world(world)
 
     axis = tilt_axis(world, opening)
+    if VARIANTS[variant].startswith("turned"):
+        axis = np.cross([0.0, 0.0, 1.0], axis)
     yaw = -float(np.arctan2(axis[1], axis[0]))  # turns ``axis`` onto +x
     sense = tilt_sense(world, yaw, opening, settings.aim_check_deg)
+    mirrored = VARIANTS[variant].endswith("mirrored")
     if mirrored:
         sense = -sense
     plan.info["mirrored"] = mirrored
-    tilt = sense * np.radians(settings.pour_tilt_deg)
-    turn = _turn(yaw, tilt)
+    plan.info["variant"] = VARIANTS[variant]
+
+    def turn(tilt_deg: float) -> Rotation:
+        return _turn(yaw, sense * np.radians(tilt_deg))
+
+    lip = lip_point(world, opening, normal, turn(90.0))
+    # The side the tipped mouth faces: the stream leaves the lip that way, so the lip waits
+    # short of the glass's axis on the other side.
+    facing = turn(90.0).apply(normal)
+    facing[2] = 0.0
+    facing /= max(float(np.linalg.norm(facing)), 1e-9)
+    lip_xy = TARGET_GLASS_CENTER[:2] - settings.pour_lip_from_centre_m * facing[:2]
+    grid = np.linspace(0.0, settings.pour_tilt_deg, int(round(settings.pour_tilt_deg)) + 1)
+    turns = [turn(t) for t in grid]
+    heights = lip_heights(held_points_world(world) - lip, turns, lip_xy, settings)
+    plan.info["lip_rise"] = float(heights[0] - heights[-1])
+    plan.info["lip_xy"] = lip_xy
+    # How far it tips before the hand would be in the stream: what orders the variants.
+    plan.info["clear_tilt"] = clear_tilt(
+        gripper_points_world(world) - lip, turns, grid, lip_xy, facing, heights, settings
+    )
+
+    def grasp_at(tilt_deg: float) -> np.ndarray:
+        lip_target = np.array([*lip_xy, np.interp(tilt_deg, grid, heights)])
+        return lip_target + turn(tilt_deg).apply(grasp - lip)
+
+    start = grasp_at(0.0)
+    # Rise so the lowest point clears the glass rim, travel turning, lower onto the start.
     _, rim_height = target_glass()
-    target_opening = TARGET_GLASS_CENTER + [0, 0, rim_height + settings.pour_height_above_rim_m]
-    grasp_end = target_opening - turn.apply(opening - grasp)
-    # Rise so the lowest point clears the glass rim (and the tilted object stays above it).
     clearance = rim_height + settings.pour_rim_clearance_m - lowest_point_height(world)
-    rise = max(0.0, clearance, grasp_end[2] - grasp[2])
+    rise = max(0.0, clearance, start[2] - grasp[2])
     speed, shortest = settings.move_speed_m_s, settings.min_move_s
     schedule.move(np.array([0, 0, rise, 0, 0, 0]), travel_time(rise, speed, shortest))
     travel = np.zeros(6)
-    travel[:2] = grasp_end[:2] - grasp[:2]
+    travel[:2] = start[:2] - grasp[:2]
     travel[5] = yaw  # turn the tilt axis onto world x on the way
-    across = float(np.linalg.norm(travel[:2]))
-    schedule.move(travel, travel_time(across, speed, shortest))
+    schedule.move(travel, travel_time(float(np.linalg.norm(travel[:2])), speed, shortest))
+    lower = start[2] - (grasp[2] + rise)
+    if lower < -1e-3:
+        schedule.move(np.array([0, 0, lower, 0, 0, 0]), travel_time(lower, speed, shortest))
     plan.mark("tilt")
     plan.mark("contents_on")  # upright and still until here: the contents only ride along
-    tilt_move = np.zeros(6)
-    tilt_move[2] = grasp_end[2] - (grasp[2] + rise)
-    tilt_move[3] = tilt
-    schedule.move(tilt_move, settings.pour_tilt_duration_s)
+    base = schedule.last_mount.copy()
+    base[:3] -= start  # mount target = base + grasp point, while the turn is the tilt's
+    rows = []
+    for tilt_deg in tilt_profile(settings, schedule.tick_s):
+        row = base.copy()
+        row[:3] += grasp_at(tilt_deg)
+        row[3] += sense * np.radians(tilt_deg)
+        rows.append(row)
+    schedule.follow(np.array(rows))
     plan.mark("pause")
     schedule.hold(settings.pour_pause_s)
     plan.decided = _ParticlesSettled(plan.marks["pause"], schedule.tick_s)
@@ -244,12 +399,14 @@ def plan_pour(world: HandWorld, lift: LiftResult, mirrored: bool = False) -> Act
 
 
 class _ParticlesSettled:
-    """Decided, once the tilt is over, when the count in the glass can no longer cross the
-    threshold. A particle is *in* when it lies inside the glass and cannot climb above its rim
-    any more (energy bound ``z + v^2 / 2g < rim``), *out* when it lies outside the glass's
-    footprint under that bound or is at rest elsewhere (inside the object, on the hand): it can
-    never get in. Decided when the particles in reach the threshold, or when those in plus those
-    not yet out fall short of it."""
+    """Decided, once the tilt is over and the object still, when the counts can no longer
+    cross a threshold. A particle is *in* when it lies inside the glass and cannot climb above
+    its rim any more (energy bound ``z + v^2 / 2g < rim``); *spilled* when it is outside both
+    the object and the glass and either under that bound outside the glass's footprint or at
+    rest; *staying* when it is at rest inside the object. The rest may still go anywhere.
+    Valid for sure when enough are in and even all the rest spilling would stay within the
+    spill bound; invalid for sure when too many spilled, or too few are in even if all the rest
+    got in."""
 
     def __init__(self, from_tick: int, tick_s: float) -> None:
         self.from_tick, self.tick_s = from_tick, tick_s
@@ -263,22 +420,33 @@ class _ParticlesSettled:
         previous, self.previous = self.previous, positions
         if tick < self.from_tick or previous is None:
             return False
+        settings = world.config.actions
         speed = np.linalg.norm(positions - previous, axis=1) / self.tick_s
         _, rim_height = target_glass()
         gravity = float(np.linalg.norm(world.model.opt.gravity))
         trapped = positions[:, 2] - TABLE_TOP_Z + speed**2 / (2 * gravity) < rim_height
+        at_rest = speed < world.config.fast.rest_speed_m_s
         in_glass = particles_in_glass(positions)
-        inside = trapped & in_glass
-        out = (trapped & ~in_glass) | (~in_glass & (speed < world.config.fast.rest_speed_m_s))
-        need = np.ceil(world.config.actions.pour_min_fraction * n - 1e-9)
-        return bool(inside.sum() >= need or n - out.sum() < need)
+        in_object = world.particles_in_object()
+        inside = int((trapped & in_glass).sum())
+        spilled = int((~in_object & ~in_glass & (trapped | at_rest)).sum())
+        staying = int((in_object & at_rest).sum())
+        undecided = n - inside - spilled - staying
+        need_in = np.ceil(settings.pour_min_fraction * n - 1e-9)
+        most_spilled = np.floor(settings.pour_max_spilled_fraction * n + 1e-9)
+        sure_valid = inside >= need_in and spilled + undecided <= most_spilled
+        sure_invalid = spilled > most_spilled or inside + undecided < need_in
+        return bool(sure_valid or sure_invalid)
 
 
 def judge_pour(trace: Trace, plan: ActionPlan, world: HandWorld) -> ActionResult:
     settings = world.config.actions
     n = trace.n_particles
     poured = int(particles_in_glass(trace.particles[-1]).sum()) if n else 0
+    # What the lift's tugs splashed out before the pour began is not the pour's doing.
+    spilled = max(0, int(trace.particles_out[-1]) - poured - trace.out_at_start) if n else 0
     fraction = poured / n if n else 0.0
+    spilled_fraction = spilled / n if n else 0.0
     held = np.asarray(trace.held)
     tilts = trace.tilt_deg()
     kept = np.flatnonzero(held)
@@ -287,11 +455,15 @@ def judge_pour(trace: Trace, plan: ActionPlan, world: HandWorld) -> ActionResult
         blocked_opening=bool(plan.info["blocked"]),
         opening_intrusion_m=rounded(plan.info["intrusion"], 5),
         mirrored=bool(plan.info["mirrored"]),
+        variant=str(plan.info["variant"]),
+        clear_tilt_deg=rounded(plan.info["clear_tilt"], 1),
         tilt_deg=rounded(tilts.max(), 2),
         particles=n,
         particles_poured=poured,
-        particles_spilled=int(trace.particles_out[-1]) - poured,
+        particles_spilled=spilled,
         poured_fraction=rounded(fraction, 3),
+        spilled_fraction=rounded(spilled_fraction, 3),
+        lip_rise_m=rounded(plan.info["lip_rise"], 4),
         held=bool(held[-1]),
         # the tilt from which on the pads never again both held it (NaN: still held at the end)
         drop_tilt_deg=float("nan") if drop_tick is None else rounded(tilts[drop_tick], 2),
@@ -300,16 +472,28 @@ def judge_pour(trace: Trace, plan: ActionPlan, world: HandWorld) -> ActionResult
         return ActionResult(Verdict(False, "blocked_opening"), metrics)
     if not metrics.held:
         return ActionResult(Verdict(False, "dropped"), metrics)
-    if fraction < settings.pour_min_fraction:
+    if spilled_fraction > settings.pour_max_spilled_fraction + 1e-9:
+        return ActionResult(Verdict(False, "spilled"), metrics)
+    if fraction < settings.pour_min_fraction - 1e-9:
         return ActionResult(Verdict(False, "missed_target"), metrics)
     return ActionResult(Verdict(True, "ok"), metrics)
+
+
+def variant_order(world: TrialWorld, lift: LiftResult) -> list[int]:
+    """The indices of :data:`VARIANTS`, those that may tip furthest with the hand out of the
+    stream first (:func:`clear_tilt`), in their own order among equals."""
+    tilts = []
+    for variant in range(len(VARIANTS)):
+        restore_lifted(world, lift)
+        tilts.append(plan_pour(world, lift, variant).info["clear_tilt"])
+    return sorted(range(len(VARIANTS)), key=lambda v: -round(tilts[v]))
 
 
 def run_pour(
     world: TrialWorld, lift: LiftResult, on_tick: TickCallback | None = None
 ) -> ActionResult:
-    """Pour in the planned sense; if that misses the glass, once more in the mirrored sense
-    (the result counts the steps of both)."""
+    """Pour in the variant that tips furthest with the hand out of the stream; if that misses
+    the glass or spills, once more in the next (the result counts the steps of both)."""
     if world.record.opening is None:
         return ActionResult(Verdict(False, "no_opening"))
     if world.config.fidelity == "fast":
@@ -325,11 +509,13 @@ def run_pour(
                 simulated=False,
             )  # fmt: skip
             return ActionResult(Verdict(False, "blocked_opening"), metrics)
-    result = rollout_and_judge(plan_pour, judge_pour, world, lift, on_tick)
-    if result.verdict.reason != "missed_target":
+    first, *others = variant_order(world, lift)
+    planned = functools.partial(plan_pour, variant=first)
+    result = rollout_and_judge(planned, judge_pour, world, lift, on_tick)
+    if result.verdict.reason not in RETRIED or not others:
         return result
-    mirrored = functools.partial(plan_pour, mirrored=True)
-    again = rollout_and_judge(mirrored, judge_pour, world, lift, on_tick)
+    retried = functools.partial(plan_pour, variant=others[0])
+    again = rollout_and_judge(retried, judge_pour, world, lift, on_tick)
     return replace(again, simulated_steps=result.simulated_steps + again.simulated_steps)
 
 
