@@ -7,15 +7,16 @@ import sys
 from pathlib import Path
 
 from graspsim.cli.common import add_command, positive_int, print_json, stderr_console
+from graspsim.cli.simulate import PERTURB_MAX
 
 METRIC_COLUMNS = ("accuracy", "balanced_accuracy", "precision", "recall", "f1")
 
 
-def _table(path: str):
+def _table(path: str, target: str = "nominal"):
     from graspsim import dataset
     from graspsim.learn.table import LabelledTable
 
-    return LabelledTable.from_dataset(dataset.open(path))
+    return LabelledTable.from_dataset(dataset.open(path), target=target)
 
 
 def _print_scores(result: dict) -> None:
@@ -44,9 +45,10 @@ def cmd_train(args: argparse.Namespace) -> int:
         raise InputError(f"{out} exists (use --overwrite to replace it)")
     console = stderr_console()
     with console.status(f"reading {args.data} and computing features"):
-        table = _table(args.data)
+        table = _table(args.data, args.target)
     with console.status(
-        f"training nine classifiers ({args.features} features, {args.split} split)"
+        f"training nine classifiers ({args.features} features, {args.split} split, "
+        f"{args.target} labels)"
     ):
         model, result = train(table, args.features, args.split, args.seed)
     _report_skipped(result["skipped_actions"], "was left out of training")
@@ -54,8 +56,11 @@ def cmd_train(args: argparse.Namespace) -> int:
     if args.json:
         print_json(result)
         return 0
-    print(f"{args.split} split, {args.features} features, test part:")
+    print(f"{args.split} split, {args.features} features, {args.target} labels, test part:")
     _print_scores(result)
+    unweighted = result["weighting"].get("unweighted")
+    if unweighted:
+        print(f"weighted by label confidence; trained unweighted: {', '.join(unweighted)}")
     print(f"wrote {out}")
     return 0
 
@@ -65,8 +70,9 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from graspsim.learn.persist import check_rows, load_model
 
     model = load_model(Path(args.model))
+    target = args.target or model.target  # a model is scored against the label it learnt
     with stderr_console().status(f"reading {args.data} and computing features"):
-        table = _table(args.data)
+        table = _table(args.data, target)
     rows, not_trained = check_rows(model, table.rows)
     if not_trained:
         sys.stderr.write(
@@ -74,6 +80,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         )
     result = {
         "features": model.schema.id,
+        "model_target": model.target,
+        "target": target,
         "dataset_sha256": table.sha256,
         "training_data": table.sha256 == model.card["dataset"]["sha256"],
         **model.evaluate(rows),
@@ -89,19 +97,35 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         return 0
     if result["training_data"]:
         print("note: this is the model's training data (its test part is in the model card)")
+    print(f"a model of {model.target} labels, scored against {target} labels:")
     _print_scores(result)
     for path in result.get("plots", []):
         print(f"wrote {path}")
     return 0
 
 
+def _label_perturbation(args: argparse.Namespace):
+    """The perturbed worlds of ``label --verify --perturb K`` (None without ``--perturb``),
+    checked as ``trial --perturb`` checks them."""
+    from graspsim.cli.simulate import perturbation_config
+    from graspsim.errors import InputError
+
+    if args.perturb is None:
+        return None
+    if not args.verify:
+        raise InputError("--perturb rates the verified picks: add --verify")
+    return perturbation_config(args.perturb, args.perturb_seed, args.perturb_max).perturbation
+
+
 def cmd_label(args: argparse.Namespace) -> int:
     from graspsim.assets.objects import get_object
+    from graspsim.cli.simulate import robust_text
     from graspsim.learn.apply import check_applicable, rank_grasps
     from graspsim.learn.persist import load_model
     from graspsim.sim.actions import check_action
 
     check_action(args.action)
+    perturbation = _label_perturbation(args)  # refused before loading or sampling anything
     model = load_model(Path(args.model))
     record = get_object(args.object)
     check_applicable(model, record, args.action)
@@ -110,7 +134,7 @@ def cmd_label(args: argparse.Namespace) -> int:
         on_verified = lambda i: status.update(f"physics on grasp {i} of {args.top}")  # noqa: E731
         result = rank_grasps(
             model, record, args.action, n=args.n, top=args.top, seed=args.seed,
-            verify=args.verify, on_verified=on_verified,
+            verify=args.verify, on_verified=on_verified, perturbation=perturbation,
         )  # fmt: skip
     if args.json:
         print_json(result)
@@ -123,10 +147,19 @@ def cmd_label(args: argparse.Namespace) -> int:
         pose = " ".join(f"{v:.4f}" for v in grasp["pose"])
         physics = grasp.get("physics")
         verdict = "" if physics is None else f"  physics: {physics['reason']}"
+        if physics is not None and "robust" in physics:
+            verdict += " · " + robust_text(physics["robust"])
         print(f"  score {grasp['score']:.3f}  pose {pose}{verdict}")
     if result["verified"] is not None:
         v = result["verified"]
         print(f"physics confirms {v['confirmed']} of {v['checked']}")
+        if "robust" in v:
+            r = v["robust"]
+            mean = "–" if r["mean_rate"] is None else f"{r['mean_rate']:.2f}"
+            print(
+                f"robustly valid (rate >= {r['valid_threshold']:g} over {r['trials']} perturbed "
+                f"worlds): {r['robust_valid']} of {v['checked']}, mean rate {mean}"
+            )
     return 0
 
 
@@ -145,6 +178,11 @@ def register(commands: argparse._SubParsersAction) -> None:
         "--features", choices=["paper", "geometric"], default="paper",
         help="paper: pose + label-encoded object and action; geometric: transfers",
     )  # fmt: skip
+    train.add_argument(
+        "--target", choices=["nominal", "robust"], default="nominal",
+        help="nominal: the physics label; robust: success rate over the perturbed worlds of "
+        "`generate --perturb K` >= the threshold, rows weighted by how sure that label is",
+    )  # fmt: skip
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--overwrite", action="store_true", help="replace an existing MODEL_DIR")
     train.add_argument("--json", action="store_true")
@@ -157,12 +195,17 @@ def register(commands: argparse._SubParsersAction) -> None:
     evaluate.add_argument("model", metavar="MODEL_DIR")
     evaluate.add_argument("data", help="a dataset from `graspsim generate`")
     evaluate.add_argument("--plots", metavar="DIR", help="write accuracy.png and confusion.png")
+    evaluate.add_argument(
+        "--target", choices=["nominal", "robust"], default=None,
+        help="score against these labels (default: those the model learnt)",
+    )  # fmt: skip
     evaluate.add_argument("--json", action="store_true")
     evaluate.set_defaults(run=cmd_evaluate)
 
     label = add_command(
         commands, "label", "rank sampled grasps of an object for an action by the vote",
-        "graspsim label model --object mug_classic --action pour -n 200 --top 10 --verify --json",
+        "graspsim label model --object mug_classic --action pour -n 200 --top 10 --verify "
+        "--perturb 8 --json",
     )  # fmt: skip
     label.add_argument("model", metavar="MODEL_DIR")
     label.add_argument("--object", required=True, help="a built-in or imported object")
@@ -173,5 +216,17 @@ def register(commands: argparse._SubParsersAction) -> None:
     label.add_argument(
         "--verify", action="store_true", help="simulate the top K and count confirmations"
     )
+    label.add_argument(
+        "--perturb", type=int, default=None, metavar="K",
+        help="with --verify: also each pick's robust success rate over K perturbed worlds "
+        "(as `trial --perturb K`)",
+    )  # fmt: skip
+    label.add_argument(
+        "--perturb-seed", type=int, default=0, metavar="S", help="world k from (S, k); 0"
+    )
+    label.add_argument(
+        "--perturb-max", type=positive_int, default=PERTURB_MAX, metavar="N",
+        help=f"refuse --perturb above N (default {PERTURB_MAX})",
+    )  # fmt: skip
     label.add_argument("--json", action="store_true")
     label.set_defaults(run=cmd_label)

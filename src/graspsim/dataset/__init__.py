@@ -6,13 +6,20 @@ read with plain h5py.
 """
 
 from graspsim.dataset.objects import StoredObject
-from graspsim.dataset.reader import FRAME_COLUMNS, Dataset, differences, open
+from graspsim.dataset.reader import (
+    FRAME_COLUMNS,
+    ROBUST_FRAME_COLUMNS,
+    Dataset,
+    differences,
+    open,
+)
 from graspsim.dataset.schema import FORMAT_VERSION, REASONS
 
 __all__ = [
     "FORMAT_VERSION",
     "FRAME_COLUMNS",
     "REASONS",
+    "ROBUST_FRAME_COLUMNS",
     "Dataset",
     "StoredObject",
     "differences",

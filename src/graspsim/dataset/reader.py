@@ -28,6 +28,8 @@ FRAME_COLUMNS = (
     "grasp_index", "x", "y", "z", "qx", "qy", "qz", "qw",
     "object", "family", "action", "label", "reason",
 )  # fmt: skip
+# to_frame()'s extra columns for a dataset with robust labels (``generate --perturb K``).
+ROBUST_FRAME_COLUMNS = ("robust_trials", "robust_successes", "robust_rate", "robust_valid")
 
 
 def _h5(path: Path) -> h5py.File:
@@ -257,7 +259,9 @@ class Dataset:
 
     def to_frame(self) -> Any:  # a pandas DataFrame (pandas is imported on use)
         """The feature table: one row per grasp x action, with the columns
-        :data:`FRAME_COLUMNS` (pose, object, family, action, label, reason), grasp-major."""
+        :data:`FRAME_COLUMNS` (pose, object, family, action, label, reason), grasp-major; a file
+        from ``generate --perturb K`` adds :data:`ROBUST_FRAME_COLUMNS` (``robust_rate`` =
+        successes / trials, NaN where no trial ran). ``label`` stays the nominal label."""
         import pandas as pd
 
         n, actions = len(self), list(self.actions)
@@ -277,7 +281,18 @@ class Dataset:
         )
         reasons = np.stack([self.reasons[a] for a in actions], axis=1).reshape(-1).astype(object)
         columns["reason"] = pd.Categorical(reasons)
-        return pd.DataFrame(columns, columns=list(FRAME_COLUMNS))
+        frame_columns = list(FRAME_COLUMNS)
+        if self.robust and all(a in self.robust for a in actions):
+            for name in ("trials", "successes", "valid"):
+                stacked = np.stack([self.robust[a][name] for a in actions], axis=1)
+                columns[f"robust_{name}"] = stacked.reshape(-1)
+            trials = columns["robust_trials"].astype(float)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                columns["robust_rate"] = np.where(
+                    trials > 0, columns["robust_successes"] / trials, np.nan
+                )
+            frame_columns += list(ROBUST_FRAME_COLUMNS)
+        return pd.DataFrame(columns, columns=frame_columns)
 
     def summary(self) -> dict[str, Any]:
         """What ``graspsim inspect --json`` prints: counts per object and action, valid

@@ -4,7 +4,10 @@ For an object (built-in or imported) and an action: sample ``n`` antipodal grasp
 their features, let the vote of the three classify them, keep those at least two of three call
 valid, and rank them by the mean ``P(valid)`` of the three (the soft vote's score). With
 ``verify``, physics labels the top ``k`` (``graspsim.sim.label.label_grasp``, the very trial a
-dataset runs) and the report says how many it confirms.
+dataset runs) and the report says how many it confirms. With a ``perturbation`` too, each pick
+is also labelled in its K perturbed worlds (``graspsim.sim.perturb.robust_labels``, what
+``trial --perturb K`` runs) and gains ``physics.robust``: ``{trials, successes, rate, valid,
+interval, reasons}``; the report adds how many are robustly valid and their mean rate.
 
 An action is rolled out only from a grasp that held the object up (``lift_failed`` otherwise),
 so when the model also learnt ``lift`` a grasp must pass both votes, and its score is the smaller
@@ -21,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from graspsim.assets.objects import ObjectRecord
+from graspsim.config import PerturbationConfig
 from graspsim.errors import InputError
 from graspsim.learn.features import grasp_columns
 from graspsim.learn.shape import ObjectShape
@@ -57,11 +61,17 @@ def rank_grasps(
     verify: bool = False,
     on_verified: Callable[[int], None] | None = None,
     world=None,
+    perturbation: PerturbationConfig | None = None,
 ) -> dict:
-    """``{"object", "action", "grasps": [{"pose", "score", "votes"}, ...], "verified"}``."""
+    """``{"object", "action", "grasps": [{"pose", "score", "votes"}, ...], "verified"}``.
+
+    ``perturbation`` (with ``trials`` >= 1; only with ``verify``): also the robust rate of each
+    verified pick in those perturbed worlds."""
     from graspsim.sampling import sample_grasps
     from graspsim.scene.hand_world import TrialWorld
 
+    if perturbation is not None and (not verify or perturbation.trials < 1):
+        raise InputError("robust rates need --verify and at least one perturbed world")
     check_applicable(model, record, action)
     if world is None:  # one compiled world samples and verifies
         world = TrialWorld.build(record)
@@ -99,18 +109,49 @@ def rank_grasps(
         "verified": None,
     }
     if verify:
-        from graspsim.sim.label import label_grasp
-
-        confirmed = 0
-        for i, grasp in enumerate(chosen):
-            try:
-                labelled = label_grasp(record, grasp["pose"], action, world=world)
-                physics = labelled["results"][action]
-                grasp["physics"] = {"valid": bool(physics["valid"]), "reason": physics["reason"]}
-            except InputError as exc:  # e.g. wider than the gripper opens: physics refuses it
-                grasp["physics"] = {"valid": False, "reason": f"refused: {exc}"}
-            confirmed += grasp["physics"]["valid"]
-            if on_verified is not None:
-                on_verified(i + 1)
-        result["verified"] = {"checked": len(chosen), "confirmed": int(confirmed)}
+        result["verified"] = _verify(world, record, action, chosen, perturbation, on_verified)
     return result
+
+
+def _verify(
+    world,
+    record: ObjectRecord,
+    action: str,
+    chosen: list[dict[str, Any]],
+    perturbation: PerturbationConfig | None,
+    on_verified: Callable[[int], None] | None,
+) -> dict[str, Any]:
+    """Physics on each pick (``grasp["physics"]``, in place); the counts of the report."""
+    from graspsim.sim.label import label_grasp
+    from graspsim.sim.perturb import robust_labels
+
+    confirmed, robust = 0, []
+    for i, grasp in enumerate(chosen):
+        try:
+            labelled = label_grasp(record, grasp["pose"], action, world=world)
+            physics = labelled["results"][action]
+            grasp["physics"] = {"valid": bool(physics["valid"]), "reason": physics["reason"]}
+            if perturbation is not None:
+                # The checked (normalised) pose, as the nominal trial ran it.
+                pose = np.asarray(labelled["pose"], dtype=float)
+                tally = robust_labels(world, pose, [action], perturbation)
+                grasp["physics"]["robust"] = tally.rate(action).to_dict()
+        except InputError as exc:  # e.g. wider than the gripper opens: physics refuses it
+            grasp["physics"] = {"valid": False, "reason": f"refused: {exc}"}
+        confirmed += grasp["physics"]["valid"]
+        if "robust" in grasp["physics"]:
+            robust.append(grasp["physics"]["robust"])
+        if on_verified is not None:
+            on_verified(i + 1)
+    verified: dict[str, Any] = {"checked": len(chosen), "confirmed": int(confirmed)}
+    if perturbation is not None:
+        # A refused pick has no rate and is not robustly valid.
+        rates = [r["rate"] for r in robust]
+        verified["robust"] = {
+            "trials": perturbation.trials,
+            "seed": perturbation.seed,
+            "valid_threshold": perturbation.valid_threshold,
+            "robust_valid": int(sum(r["valid"] for r in robust)),
+            "mean_rate": round(float(np.mean(rates)), 4) if rates else None,
+        }
+    return verified

@@ -4,9 +4,10 @@
 rebuilds objects from a description instead of running pickled code: on load, every type that
 skops does not trust by default must be in :data:`ALLOWED_TYPES` (the few scikit-learn internals
 and graspsim's vote that these models contain), or the file is refused. The card is JSON anyone
-can read: the training data's sha256, the feature schema and its hash, the split, the seed, the
-chosen three, the metrics, the package versions, and the sha256 of ``model.skops`` itself, so
-that a file changed after training is refused too.
+can read: the training data's sha256, the label it learnt (``target``: ``nominal``, or
+``robust`` with its ``weighting``; a card without one is ``nominal``), the feature schema and its
+hash, the split, the seed, the chosen three, the metrics, the package versions, and the sha256
+of ``model.skops`` itself, so that a file changed after training is refused too.
 
 A model directory is written under a temporary name beside its target and renamed into place,
 so a crash leaves either the old directory or the new one, never half of one.
@@ -27,6 +28,7 @@ import pandas as pd
 from graspsim.errors import InputError
 from graspsim.learn.features import SCHEMAS, FeatureSchema
 from graspsim.learn.models import MODEL_NAMES
+from graspsim.learn.table import TARGETS
 from graspsim.learn.train import TrainedModel
 from graspsim.learn.vote import MajorityVote
 from graspsim.paths import staged_folder
@@ -135,6 +137,8 @@ def load_model(model_dir: Path) -> TrainedModel:
     model_dir = Path(model_dir)
     card = read_card(model_dir)
     schema = _schema_of(card)
+    if card.get("target", "nominal") not in TARGETS:
+        raise InputError(f"the model learnt an unknown target {card.get('target')!r}")
     path = model_dir / MODEL_FILE
     if not path.is_file():
         raise InputError(f"{model_dir} has no {MODEL_FILE}")

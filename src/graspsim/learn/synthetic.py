@@ -10,6 +10,12 @@ rules, so the classifiers' scores mean something and can fail:
 - ``pour``: lift, the object has a mouth and the hand is not over it (more than 1.3 rim radii
   off the mouth's axis, or 2 cm below the rim);
 - ``push``: lift and the approach is within 45 degrees of horizontal.
+
+With ``perturb=K`` the dataset also has robust labels shaped like ``generate --perturb K``'s
+(``robust[action]``: ``trials``, ``successes``, ``valid``, ``outcomes``): the rules judged again
+on each grasp as executed in the K perturbed worlds of :func:`graspsim.sim.perturb.draw` (only
+the pose's miss matters to a rule), valid when the success rate reaches the threshold. A grasp
+near a rule's threshold flips in some worlds, as a physics label does.
 """
 
 from __future__ import annotations
@@ -57,6 +63,7 @@ class SyntheticDataset:
     reasons: dict[str, np.ndarray]
     seed: int
     config: dict = field(default_factory=dict)
+    robust: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
 
     @property
     def sha256(self) -> str:
@@ -147,21 +154,8 @@ def _grasps(shape: ObjectShape, n: int, rng: np.random.Generator):
     return poses, np.where(kind == "uniform", "uniform", "antipodal")
 
 
-def make_dataset(grasps_per_object: int = 60, seed: int = 0, objects=OBJECTS) -> SyntheticDataset:
-    """The synthetic dataset: ``grasps_per_object`` grasps of each object, rule labels."""
-    rng = np.random.default_rng(seed)
-    records = [primitive_object(*spec) for spec in objects]
-    poses, index, widths, samplers, columns = [], [], [], [], []
-    for i, record in enumerate(records):
-        shape = ObjectShape.from_dataset_object(record)
-        p, sampler = _grasps(shape, grasps_per_object, rng)
-        cols = grasp_columns(shape, p)
-        poses.append(p)
-        index.append(np.full(len(p), i))
-        widths.append(np.where(sampler == "uniform", np.nan, cols["width_m"]))
-        samplers.append(sampler)
-        columns.append(cols)
-    cols = pd.concat(columns, ignore_index=True)
+def rule_labels(cols: pd.DataFrame) -> dict[str, np.ndarray]:
+    """The rules of the module docstring on :func:`grasp_columns`' columns."""
     lift = (
         cols["width_m"].between(0.01, 0.085)
         & (cols["z"] > 0.02)
@@ -170,16 +164,78 @@ def make_dataset(grasps_per_object: int = 60, seed: int = 0, objects=OBJECTS) ->
     clear_of_mouth = (cols["opening_radial_frac"] > 1.3) | (cols["opening_height_m"] < -0.02)
     pour = lift & (cols["has_opening"] > 0).to_numpy() & clear_of_mouth.to_numpy()
     push = lift & (np.abs(cols["approach_down"]) < np.sin(np.pi / 4)).to_numpy()
-    labels = {"lift": lift, "pour": pour, "push": push}
+    return {"lift": lift, "pour": pour, "push": push}
+
+
+def robust_rule_labels(
+    shapes: list[ObjectShape], poses: np.ndarray, index: np.ndarray, trials: int, seed: int = 0
+) -> tuple[dict[str, dict[str, np.ndarray]], dict]:
+    """The rules in ``trials`` perturbed worlds (``generate --perturb``'s columns) and the
+    ``sim`` config that holds their settings."""
+    from graspsim.config import PerturbationConfig
+    from graspsim.sim.perturb import draw
+
+    config = PerturbationConfig(trials=trials, seed=seed)
+    outcomes: dict[str, list[np.ndarray]] = {}
+    for k in range(trials):
+        world = draw(config, k)
+        moved = np.array([world.executed_pose(pose) for pose in poses])
+        cols = pd.concat(
+            [
+                grasp_columns(shape, moved[index == i])
+                for i, shape in enumerate(shapes)
+                if np.any(index == i)
+            ],
+            ignore_index=True,
+        )
+        for action, valid in rule_labels(cols).items():
+            outcomes.setdefault(action, []).append(valid)
+    robust = {}
+    for action, worlds in outcomes.items():
+        table = np.column_stack(worlds)
+        successes = table.sum(axis=1)
+        robust[action] = {
+            "trials": np.full(len(poses), trials, dtype=np.int16),
+            "successes": successes.astype(np.int16),
+            "valid": successes >= config.valid_threshold * trials,
+            "outcomes": table,
+        }
+    return robust, {"perturbation": {"trials": trials, "seed": seed}}
+
+
+def make_dataset(
+    grasps_per_object: int = 60, seed: int = 0, objects=OBJECTS, perturb: int = 0
+) -> SyntheticDataset:
+    """The synthetic dataset: ``grasps_per_object`` grasps of each object, rule labels; with
+    ``perturb`` K > 0, robust labels over K perturbed worlds too (module docstring)."""
+    rng = np.random.default_rng(seed)
+    records = [primitive_object(*spec) for spec in objects]
+    shapes = [ObjectShape.from_dataset_object(record) for record in records]
+    poses, index, widths, samplers, columns = [], [], [], [], []
+    for i, shape in enumerate(shapes):
+        p, sampler = _grasps(shape, grasps_per_object, rng)
+        cols = grasp_columns(shape, p)
+        poses.append(p)
+        index.append(np.full(len(p), i))
+        widths.append(np.where(sampler == "uniform", np.nan, cols["width_m"]))
+        samplers.append(sampler)
+        columns.append(cols)
+    labels = rule_labels(pd.concat(columns, ignore_index=True))
     reasons = {a: np.where(v, "valid", "rule") for a, v in labels.items()}
+    all_poses, object_index = np.vstack(poses), np.concatenate(index)
+    robust, sim = (
+        robust_rule_labels(shapes, all_poses, object_index, perturb, seed) if perturb else ({}, {})
+    )
     return SyntheticDataset(
         actions=list(labels),
         objects=records,
-        poses=np.vstack(poses),
-        object_index=np.concatenate(index),
+        poses=all_poses,
+        object_index=object_index,
         width_m=np.concatenate(widths),
         sampler=np.concatenate(samplers),
         labels=labels,
         reasons=reasons,
         seed=seed,
+        config={"sim": sim} if sim else {},
+        robust=robust,
     )

@@ -9,6 +9,13 @@ five actions; ``lift`` is the stability label every other action builds on (an a
 out only from a grasp that held the object up), so F learning it too lets ``graspsim label
 --action lift`` ask for stable grasps and lets the application phase require a stable grasp for
 every action; it is reported per action beside the five.
+
+Which label is ``valid`` (the ``target``): ``nominal``, the physics label of the grasp as asked
+(``labels/<action>``), or ``robust``, whether the grasp's success rate over the K perturbed
+worlds of ``generate --perturb K`` reaches the file's ``perturbation.valid_threshold``
+(``robust/<action>/valid``). Whatever the target, the rows of a file with robust columns carry
+both labels (``nominal_valid``, ``robust_valid``) and the rate's ``robust_trials`` and
+``robust_successes``, so a model trained on one target can be scored against the other.
 """
 
 from __future__ import annotations
@@ -20,22 +27,33 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from graspsim.config import Config
 from graspsim.errors import InputError
 from graspsim.learn.features import action_rows, grasp_columns
 from graspsim.learn.shape import ObjectShape
 
+TARGETS = ("nominal", "robust")
+
 
 @dataclass(frozen=True)
 class LabelledTable:
-    """(grasp, action) rows of a dataset; ``rows`` has ``grasp object family action valid``."""
+    """(grasp, action) rows of a dataset; ``rows`` has ``grasp object family action valid``;
+    ``valid`` is the ``target``'s label; ``valid_threshold``: the robust labels' rate threshold."""
 
     rows: pd.DataFrame
     actions: tuple[str, ...]
     sha256: str
+    target: str = "nominal"
+    valid_threshold: float = 0.8
 
     @classmethod
-    def from_dataset(cls, ds, actions: Sequence[str] | None = None) -> LabelledTable:
-        """Rows of a dataset opened with :func:`graspsim.dataset.open` (or anything shaped so)."""
+    def from_dataset(
+        cls, ds, actions: Sequence[str] | None = None, target: str = "nominal"
+    ) -> LabelledTable:
+        """Rows of a dataset opened with :func:`graspsim.dataset.open` (or anything shaped so),
+        ``valid`` being the ``target``'s label (``nominal`` or ``robust``)."""
+        if target not in TARGETS:
+            raise InputError(f"unknown target {target!r} (choose from {', '.join(TARGETS)})")
         wanted = tuple(ds.actions if actions is None else actions)
         unknown = [a for a in wanted if a not in ds.actions]
         if unknown:
@@ -61,13 +79,30 @@ class LabelledTable:
         grasps = pd.concat(parts, ignore_index=True).sort_values("grasp", ignore_index=True)
         rows = action_rows(grasps, wanted)
         ids = rows["grasp"].to_numpy()
-        rows["valid"] = np.zeros(len(rows), dtype=bool)
+        rows["nominal_valid"] = np.zeros(len(rows), dtype=bool)
         rows["reason"] = ""
         for action in wanted:
             mask = (rows["action"] == action).to_numpy()
-            rows.loc[mask, "valid"] = np.asarray(ds.labels[action], dtype=bool)[ids[mask]]
+            rows.loc[mask, "nominal_valid"] = np.asarray(ds.labels[action], dtype=bool)[ids[mask]]
             rows.loc[mask, "reason"] = np.asarray(ds.reasons[action]).astype(str)[ids[mask]]
-        return cls(rows=rows, actions=wanted, sha256=str(ds.sha256))
+        robust = getattr(ds, "robust", None) or {}
+        if all(action in robust for action in wanted):
+            _add_robust_columns(rows, robust, ids)
+        elif target == "robust":
+            missing = [a for a in wanted if a not in robust]
+            raise InputError(
+                f"the dataset has no robust labels for {', '.join(missing)}: generate it with "
+                "`graspsim generate --perturb K` to train or evaluate against robust labels"
+            )
+        rows["valid"] = rows[f"{target}_valid"].to_numpy(dtype=bool)
+        sim = Config.from_dict(dict(getattr(ds, "config", {}) or {}).get("sim", {}))
+        return cls(
+            rows=rows,
+            actions=wanted,
+            sha256=str(ds.sha256),
+            target=target,
+            valid_threshold=float(sim.perturbation.valid_threshold),
+        )
 
     @classmethod
     def concat(cls, tables: Sequence[LabelledTable]) -> LabelledTable:
@@ -84,8 +119,12 @@ class LabelledTable:
         rows = pd.concat(parts, ignore_index=True)
         if rows.groupby("object")["family"].nunique().max() > 1:
             raise InputError("an object name stands for different families in these datasets")
+        if len({(t.target, t.valid_threshold) for t in tables}) > 1:
+            raise InputError(
+                "datasets with different targets or robust thresholds cannot be joined"
+            )
         digest = hashlib.sha256("+".join(t.sha256 for t in tables).encode()).hexdigest()
-        return cls(rows=rows, actions=actions, sha256=digest)
+        return cls(rows, actions, digest, tables[0].target, tables[0].valid_threshold)
 
     def single_class_actions(self) -> dict[str, str]:
         """Actions whose label never changes here (``{action: "0 of 40 valid"}``)."""
@@ -99,7 +138,12 @@ class LabelledTable:
     def without_actions(self, dropped: Sequence[str]) -> LabelledTable:
         keep = tuple(a for a in self.actions if a not in set(dropped))
         rows = self.rows[self.rows["action"].isin(keep)].reset_index(drop=True)
-        return LabelledTable(rows=rows, actions=keep, sha256=self.sha256)
+        return LabelledTable(rows, keep, self.sha256, self.target, self.valid_threshold)
+
+    @property
+    def has_robust(self) -> bool:
+        """Whether the rows carry robust labels (a dataset from ``generate --perturb K``)."""
+        return "robust_valid" in self.rows
 
     @property
     def objects(self) -> list[str]:
@@ -112,3 +156,16 @@ class LabelledTable:
     @property
     def labels(self) -> np.ndarray:
         return self.rows["valid"].to_numpy(dtype=int)
+
+
+def _add_robust_columns(rows: pd.DataFrame, robust: dict, ids: np.ndarray) -> None:
+    """``robust_valid``, ``robust_trials``, ``robust_successes`` of each row's grasp and action."""
+    rows["robust_valid"] = np.zeros(len(rows), dtype=bool)
+    rows["robust_trials"] = np.zeros(len(rows), dtype=int)
+    rows["robust_successes"] = np.zeros(len(rows), dtype=int)
+    for action, columns in robust.items():
+        mask = (rows["action"] == action).to_numpy()
+        if not mask.any():
+            continue
+        for name in ("valid", "trials", "successes"):
+            rows.loc[mask, f"robust_{name}"] = np.asarray(columns[name])[ids[mask]]

@@ -11,6 +11,28 @@
    so accuracy would reward a classifier for saying the majority label;
 4. refits the nine on *train* (fit + validation), builds the hard and the soft vote of the
    three, and scores everything on *test*, which played no part in any choice.
+
+**The robust target** (a table of ``target="robust"``): the label is whether a grasp's success
+rate ``r = s / n`` over its perturbed worlds reaches the threshold θ
+(``perturbation.valid_threshold``, 0.8), and ``r`` says how sure that label is. The nine are
+classifiers, so the rate enters as a **sample weight**, not a soft target (a soft target would
+need regressors, i.e. other models than the paper's). A row's confidence is how far its rate lies
+from the threshold, as a share of the way to certainty on its side:
+
+    c = (θ - r) / θ        if r < θ   (invalid: 1 at r = 0)
+    c = (r - θ) / (1 - θ)  if r >= θ  (valid: 1 at r = 1)
+
+so a grasp on the threshold tells little (6 of 8 at θ = 0.8: c = 0.06; 7 of 8: 0.38) and one
+that never or always works tells all; at θ = 0.5 it is ``|2 r - 1|``. The number of worlds does
+not enter: adaptive K (``sim.perturb.StoppingRule``) stops a grasp's worlds once its verdict is
+decided, so a 2-of-2 grasp is as decided as an 8-of-8 one (a Beta posterior would call it a coin
+flip at θ = 0.8). The weights are normalised within each class, ``w_i = c_i / mean_{j: y_j =
+y_i} c_j``, so each class keeps the weight of its row count, as unweighted training gives it, and
+confidence only says which rows of a class to trust; a row with no trials weighs 0. Seven of the
+nine take ``sample_weight`` in ``fit`` (through the pipeline: ``fit(X, y,
+classifier__sample_weight=w)``); ``LinearDiscriminantAnalysis`` and ``KNeighborsClassifier`` do
+not and are trained unweighted (:func:`weighted_models` lists which). Choice and scores use the
+plain labels: the question is how often F is right.
 """
 
 from __future__ import annotations
@@ -22,16 +44,18 @@ import numpy as np
 import pandas as pd
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.pipeline import Pipeline
+from sklearn.utils.validation import has_fit_parameter
 
 from graspsim.errors import InputError
 from graspsim.learn.evaluate import report
 from graspsim.learn.features import FeatureSchema, get_schema
-from graspsim.learn.models import MODEL_NAMES, make_pipeline
+from graspsim.learn.models import CLASSIFIERS, MODEL_NAMES, make_pipeline
 from graspsim.learn.splits import Split, make_split
 from graspsim.learn.table import LabelledTable
 from graspsim.learn.vote import MajorityVote
 
 N_SELECTED = 3
+WEIGHTINGS = ("confidence", "none")
 
 
 @dataclass
@@ -51,6 +75,11 @@ class TrainedModel:
     @property
     def actions(self) -> list[str]:
         return list(self.card["actions"])
+
+    @property
+    def target(self) -> str:
+        """The label F learnt: ``nominal`` or ``robust`` (cards without one: ``nominal``)."""
+        return str(self.card.get("target", "nominal"))
 
     @property
     def known_objects(self) -> list[str]:
@@ -75,13 +104,55 @@ class TrainedModel:
         }
 
 
-def _fit(name: str, schema: FeatureSchema, seed: int, X: pd.DataFrame, y: np.ndarray) -> Pipeline:
+def weighted_models() -> list[str]:
+    """The classifiers whose ``fit`` takes ``sample_weight`` (the others train unweighted)."""
+    return [n for n in MODEL_NAMES if has_fit_parameter(CLASSIFIERS[n](0), "sample_weight")]
+
+
+def label_confidence(successes: np.ndarray, trials: np.ndarray, threshold: float) -> np.ndarray:
+    """``c`` of the module docstring: ``(θ - r) / θ`` below the threshold, ``(r - θ) / (1 - θ)``
+    at or above it, with ``r = successes / trials``; 0 where no trial ran."""
+    s, n = np.asarray(successes, dtype=float), np.asarray(trials, dtype=float)
+    rate = np.divide(s, n, out=np.zeros_like(s), where=n > 0)
+    below = (threshold - rate) / threshold if threshold > 0 else np.zeros_like(rate)
+    above = (rate - threshold) / (1.0 - threshold) if threshold < 1 else np.ones_like(rate)
+    return np.where(n > 0, np.where(rate < threshold, below, above), 0.0)
+
+
+def robust_weights(rows: pd.DataFrame, threshold: float) -> np.ndarray:
+    """Each row's :func:`label_confidence`, normalised to mean 1 within its class of ``valid``
+    (a class whose rows all have confidence 0 keeps weight 1: nothing tells them apart)."""
+    confidence = label_confidence(rows["robust_successes"], rows["robust_trials"], threshold)
+    valid = rows["valid"].to_numpy(dtype=bool)
+    weights = np.ones(len(rows))
+    for cls in (False, True):
+        mask = valid == cls
+        mean = confidence[mask].mean() if mask.any() else 0.0
+        if mean > 0:
+            weights[mask] = confidence[mask] / mean
+    return weights
+
+
+def _fit(
+    name: str,
+    schema: FeatureSchema,
+    seed: int,
+    X: pd.DataFrame,
+    y: np.ndarray,
+    weights: np.ndarray | None = None,
+) -> Pipeline:
+    pipeline = make_pipeline(name, schema, seed)
+    routed = {}
+    if weights is not None and has_fit_parameter(
+        pipeline.named_steps["classifier"], "sample_weight"
+    ):
+        routed["classifier__sample_weight"] = weights
     with warnings.catch_warnings():
         # LDA on constant-per-object columns and LinearSVC near a separable set warn; the
         # scores on held-out rows are what count.
         warnings.simplefilter("ignore", ConvergenceWarning)
         warnings.simplefilter("ignore", UserWarning)
-        return make_pipeline(name, schema, seed).fit(X, y)
+        return pipeline.fit(X, y, **routed)
 
 
 def _check_two_classes(y: np.ndarray, part: str, split: str) -> None:
@@ -108,12 +179,17 @@ def train(
     split: str = "random",
     seed: int = 0,
     test_groups=None,
+    weighting: str = "confidence",
 ) -> tuple[TrainedModel, dict]:
     """Run the study on ``table``; return the trained model and the test report (the JSON).
 
     ``test_groups`` fixes which groups (objects, families) are the test part, see
-    :func:`~graspsim.learn.splits.make_split`.
+    :func:`~graspsim.learn.splits.make_split`. F learns ``table.target``'s label; for the
+    robust target ``weighting`` ``confidence`` weighs rows by :func:`robust_weights`, ``none``
+    not at all (a nominal table is never weighted).
     """
+    if weighting not in WEIGHTINGS:
+        raise InputError(f"unknown weighting {weighting!r} (choose from {', '.join(WEIGHTINGS)})")
     schema = get_schema(features)
     skipped = table.single_class_actions()
     if len(skipped) == len(table.actions):
@@ -128,6 +204,11 @@ def train(
     X, y = rows[schema.columns], table.labels
     for part in ("fit", "validation", "test"):
         _check_two_classes(y[getattr(parts, part)], part, split)
+    weighted = table.target == "robust" and weighting == "confidence"
+
+    def weights(part: np.ndarray) -> np.ndarray | None:
+        # Normalised within the part's classes: the part is what the classifier is fitted on.
+        return robust_weights(rows.iloc[part], table.valid_threshold) if weighted else None
 
     fit_X, fit_y = X.iloc[parts.fit], y[parts.fit]
     val_X, val_y, val_actions = (
@@ -137,12 +218,13 @@ def train(
     )
     validation = {}
     for name in MODEL_NAMES:
-        model = _fit(name, schema, seed, fit_X, fit_y)
+        model = _fit(name, schema, seed, fit_X, fit_y, weights(parts.fit))
         validation[name] = report(val_y, model.predict(val_X), val_actions)
     selected = select(validation)
 
     train_X, train_y = X.iloc[parts.train], y[parts.train]
-    models = {name: _fit(name, schema, seed, train_X, train_y) for name in MODEL_NAMES}
+    train_w = weights(parts.train)
+    models = {name: _fit(name, schema, seed, train_X, train_y, train_w) for name in MODEL_NAMES}
     chosen = [(name, models[name]) for name in selected]
     trained = TrainedModel(
         schema=schema,
@@ -151,13 +233,22 @@ def train(
         soft_vote=MajorityVote.of_fitted(chosen, "soft"),
     )
     test_rows = rows.iloc[parts.test]
-    result = {"split": split, "features": features, "seed": seed, **trained.evaluate(test_rows)}
+    result = {
+        "split": split,
+        "features": features,
+        "seed": seed,
+        "target": table.target,
+        **trained.evaluate(test_rows),
+    }
+    result["weighting"] = _weighting_card(table, weighted)
     result["validation"] = {
         name: {m: validation[name][m] for m in ("accuracy", "balanced_accuracy")}
         for name in MODEL_NAMES
     }
     result["skipped_actions"] = skipped
     trained.card = {
+        "target": table.target,
+        "weighting": result["weighting"],
         "actions": list(table.actions),
         "skipped_actions": skipped,
         "dataset": {
@@ -174,3 +265,16 @@ def train(
         "metrics": result,
     }
     return trained, result
+
+
+def _weighting_card(table: LabelledTable, weighted: bool) -> dict:
+    """How the rows were weighted, as the report and the model card say it."""
+    if not weighted:
+        return {"scheme": "none"}
+    names = weighted_models()
+    return {
+        "scheme": "confidence",
+        "valid_threshold": table.valid_threshold,
+        "weighted": names,
+        "unweighted": [n for n in MODEL_NAMES if n not in names],
+    }
