@@ -20,6 +20,7 @@ whatever the object's yaw there.
 
 from __future__ import annotations
 
+from collections.abc import Hashable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -31,7 +32,8 @@ from graspsim.config import DEFAULT, Config
 from graspsim.errors import InputError
 from graspsim.sampling import sample_grasps
 from graspsim.scene.hand_world import TrialWorld
-from graspsim.sim.results import LabelResult
+from graspsim.sim.actions.base import Planner
+from graspsim.sim.results import ActionResult, LabelResult, Verdict
 
 
 @dataclass
@@ -54,6 +56,7 @@ class FloatingLabels:
         self.record, self.config = record, config
         self._world: TrialWorld | None = None
         self._cache: dict[tuple[bytes, str], LabelResult] = {}
+        self._confirmed: dict[tuple[bytes, str, Hashable], ActionResult] = {}
 
     @property
     def world(self) -> TrialWorld:
@@ -74,6 +77,27 @@ class FloatingLabels:
             pose = np.asarray(pose, float)
             self._cache[key] = label_in_world(self.world, pose, [action])
         return self._cache[key]
+
+    def confirm(
+        self, pose: np.ndarray, action: str, planner: Planner, key: Hashable
+    ) -> ActionResult:
+        """The floating gripper's verdict on one exact motion of ``action``: its lift of the
+        grasp (:meth:`label` for ``lift``), then ``planner``'s schedule rolled out from the
+        lifted snapshot and judged by the action's judge (``lift_failed`` when the lift held
+        nothing). The arm asks this for the variant it will carry out, as slow as it will
+        carry it out (``key`` names that motion in the cache)."""
+        from graspsim.sim.actions import ACTIONS
+        from graspsim.sim.actions.base import rollout_and_judge
+
+        cache_key = (np.asarray(pose, dtype=float).tobytes(), action, key)
+        if cache_key not in self._confirmed:
+            lift = self.label(pose, "lift").lift
+            if not lift.held:
+                result = ActionResult(Verdict(False, "lift_failed"))
+            else:
+                result = rollout_and_judge(planner, ACTIONS[action].judge, self.world, lift)
+            self._confirmed[cache_key] = result
+        return self._confirmed[cache_key]
 
 
 def sampled_candidates(labels: FloatingLabels, count: int, seed: int) -> list[Candidate]:

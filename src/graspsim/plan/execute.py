@@ -13,10 +13,11 @@ rollouts. The result is an :class:`ExecuteReport` (``to_dict``: the JSON of ``gr
 
 from __future__ import annotations
 
+import functools
 import time
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -33,7 +34,7 @@ from graspsim.plan.choose import (
     sampled_candidates,
 )
 from graspsim.plan.errors import PlanningError
-from graspsim.plan.planner import ArmPlanner, GraspPlan, PlannerSettings
+from graspsim.plan.planner import ActionVariant, ArmPlanner, GraspPlan, PlannerSettings
 from graspsim.plan.rollout import ExecutionResult, run_plan
 from graspsim.sampling import rng_for
 from graspsim.scene.arm_world import BASE_POSITION, ArmWorld
@@ -86,6 +87,10 @@ class Attempt:
     planning: dict[str, float] = field(default_factory=dict)  # PlanningStats.to_dict()
     floating: Verdict | None = None  # the floating gripper's label, for a sampled grasp
     physics_time_s: float | None = None
+    # The action's named ways the arm can follow, in the order it tries them (a planned grasp
+    # of pour); for a sampled grasp the first is the one the floating gripper confirmed (when
+    # ``floating`` is valid: :func:`_confirmed_variant`).
+    variants: list[str] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         entry: dict[str, Any] = {"grasp": _rounded(self.candidate.pose)}
@@ -97,6 +102,8 @@ class Attempt:
         if self.detail is not None:
             entry["detail"] = self.detail
         entry.update(self.planning)
+        if self.variants is not None:
+            entry["variants"] = self.variants
         if self.floating is not None:
             entry["floating"] = self.floating.to_dict()
         if self.physics_time_s is not None:
@@ -133,6 +140,15 @@ class ExecuteReport:
     def grasp(self) -> list[float] | None:
         return None if self.executed is None else _rounded(self.executed[0].candidate.pose)
 
+    @property
+    def pour_variant(self) -> str | None:
+        """The pour's variant the arm carried out (the last rolled out, where a missed or
+        spilled pour was tried again in the next): ``action_variants``' name for it."""
+        if self.action != "pour" or self.executed is None:
+            return None
+        action = self.executed[2].action
+        return None if action is None else action.variant
+
     def total(self, key: str) -> float:
         """A planning time summed over every attempt (``ik_time_s``, ``planning_time_s``...)."""
         return round(sum(a.planning.get(key, 0.0) for a in self.attempts), 4)
@@ -160,8 +176,10 @@ class ExecuteReport:
                 path_waypoints=len(plan.path.waypoints),
                 transit_s=round(plan.transit.duration_s, 3),
                 action_slowed=[v.slowed for v in plan.action_variants],
+                action_variants=[v.name for v in plan.action_variants],
                 execution=execution.to_dict(),
             )
+        result["pour_variant"] = self.pour_variant
         result["attempt_log"] = [a.to_dict() for a in self.attempts]
         result["video"] = self.video
         return result
@@ -193,6 +211,28 @@ def _candidates(
     if source.keep is not None:
         pool = [c for c in pool if source.keep(c.pose)]
     return pool[: source.max_attempts]
+
+
+def _confirmed_variant(
+    labels: FloatingLabels, pose: np.ndarray, action: str, variants: list[ActionVariant]
+) -> tuple[Verdict, list[ActionVariant]]:
+    """The first of the arm's feasible ``variants`` whose motion (as slow as the arm's) the
+    floating gripper carries out validly, put first, the others after it in their order; its
+    verdict (or the last one's, when none is valid: the variants as they were)."""
+    verdict = Verdict(False, "no_variant")
+    for index, variant in enumerate(variants):
+        motion = functools.partial(_floating_motion, variant)
+        verdict = labels.confirm(pose, action, motion, (variant.name, variant.slowed)).verdict
+        if verdict.valid:
+            return verdict, [variant, *variants[:index], *variants[index + 1 :]]
+    return verdict, variants
+
+
+def _floating_motion(variant: ActionVariant, world: Any, lift: Any) -> Any:
+    """``variant``'s plan for the floating gripper: slowed as the arm's, played out in full
+    (the ``fast`` fidelity's early stop reads the unslowed schedule's ticks)."""
+    plan = variant.plan(world, lift)
+    return plan if variant.slowed == 1 else replace(plan, decided=None)
 
 
 def execute(
@@ -234,11 +274,19 @@ def execute(
                 attempt.planning = planner.stats.to_dict()
                 continue
             attempt.planning = planner.stats.to_dict()
+            named = any(v.name is not None for v in plan.action_variants)
             if candidate.needs_verification:
-                attempt.floating = scene.labels.label(candidate.pose, action).verdict(action)
-                if not attempt.floating.valid:
-                    attempt.reason = "not_verified"
-                    continue
+                if named:  # verify the very motion the arm will carry out
+                    attempt.floating, plan.action_variants = _confirmed_variant(
+                        scene.labels, candidate.pose, action, plan.action_variants
+                    )
+                else:
+                    attempt.floating = scene.labels.label(candidate.pose, action).verdict(action)
+            if named:
+                attempt.variants = [str(v.name) for v in plan.action_variants]
+            if attempt.floating is not None and not attempt.floating.valid:
+                attempt.reason = "not_verified"
+                continue
             started = time.perf_counter()
             execution = run_plan(world, planner.ik, plan, action, on_tick)
             attempt.reason = execution.reason

@@ -53,6 +53,7 @@ from graspsim.frames import invert_transform, matrix_to_pose7, quat_xyzw_to_wxyz
 from graspsim.plan.arm import READY, ArmGroup
 from graspsim.plan.collision import CollisionChecker
 from graspsim.plan.errors import ArmCollision, PlanningError, Unreachable
+from graspsim.plan.glass_side import QUARTERS, plan_pour_from, turn_name
 from graspsim.plan.goals import grasp_world, pregrasp_world
 from graspsim.plan.ik import ArmIK, IKSettings
 from graspsim.plan.retime import stretch
@@ -64,7 +65,6 @@ from graspsim.scene.arm_world import ArmWorld
 from graspsim.sim.actions import ACTIONS
 from graspsim.sim.actions.base import ActionPlan
 from graspsim.sim.actions.pour import VARIANTS as POUR_VARIANTS
-from graspsim.sim.actions.pour import plan_pour
 from graspsim.sim.results import LiftMetrics, LiftResult, Verdict
 from graspsim.sim.schedule import Schedule, lift_schedule
 
@@ -73,10 +73,13 @@ ActionPlanner = Callable[..., ActionPlan]
 
 @dataclass(frozen=True)
 class ActionVariant:
-    """One way of carrying out the action: its planner, slowed down by ``slowed``."""
+    """One way of carrying out the action: its planner, slowed down by ``slowed``; ``name``
+    says which of the action's ways it is (pour: :func:`action_planners`), None for an action
+    with one way only."""
 
     planner: ActionPlanner
     slowed: int = 1
+    name: str | None = None
 
     def plan(self, world: ArmWorld, lift: LiftResult) -> ActionPlan:
         return stretch(self.planner(world, lift), self.slowed)
@@ -100,16 +103,25 @@ class PlannerSettings:
     approach_step_rad: float = 0.002
     approach_clearance_m: float = 0.002
     max_solutions: int = 3  # pre-grasp solutions tried per grasp
+    max_action_variants: int = 3  # the action's variants kept (checked in order until this many)
 
 
-def action_planners(action: str) -> list[ActionPlanner]:
-    """The action's planners, in the order the arm tries them (pour: each of its variants,
-    :data:`~graspsim.sim.actions.pour.VARIANTS`; the lift alone: none)."""
+def action_planners(action: str) -> list[tuple[str | None, ActionPlanner]]:
+    """The action's planners, each with its name (None for an action with one way only), in
+    the order the arm tries them among equals. Pour: each of its variants
+    (:data:`~graspsim.sim.actions.pour.VARIANTS`) from each side of the glass
+    (:mod:`graspsim.plan.glass_side`: as planned, then turned -90, +90 and 180 degrees about
+    the glass's axis), named ``variant`` or ``variant@turn`` (``turned_mirrored@-90``). The
+    lift alone: none."""
     if action == "lift":
         return []
     if action == "pour":
-        return [functools.partial(plan_pour, variant=v) for v in range(len(POUR_VARIANTS))]
-    return [ACTIONS[action].plan]
+        return [
+            (name + turn_name(q), functools.partial(plan_pour_from, variant=v, quarter=q))
+            for q in QUARTERS
+            for v, name in enumerate(POUR_VARIANTS)
+        ]
+    return [(None, ACTIONS[action].plan)]
 
 
 @dataclass
@@ -231,8 +243,9 @@ class ArmPlanner:
         stride = s.check_stride * plan.info.get("slowed", 1)  # the original rows, every 4th
         holds = hold_ends(plan.schedule, round(s.hold_s / plan.schedule.tick_s))
         tracked = track_schedule(
-            self.ik, plan.schedule, lift.grasp_world, q_lifted, stride=stride, also=tuple(holds)
-        )
+            self.ik, plan.schedule, lift.grasp_world, q_lifted, stride=stride, also=tuple(holds),
+            give_up_m=s.lag_tolerance_m,
+        )  # fmt: skip
         if tracked.position_error_m.max() > s.lag_tolerance_m:
             return False
         if any(tracked.error_at(row)[0] > s.settled_tolerance_m for row in holds):
@@ -242,17 +255,23 @@ class ArmPlanner:
     def _feasible_variants(
         self, action: str, lift: LiftResult, q_lifted: np.ndarray
     ) -> list[ActionVariant]:
-        """For each of the action's planners, the fastest speed the arm can follow, if any."""
-        feasible = []
+        """For each of the action's planners, the fastest speed the arm can follow, if any; in
+        the floating gripper's order (pour: those that tip furthest with the hand out of the
+        stream first, :func:`~graspsim.sim.actions.pour.variant_order`), else as listed."""
+        named = action_planners(action)
+        planned = [(name, planner, planner(self.world, lift)) for name, planner in named]
+        planned.sort(key=lambda item: -round(float(item[2].info.get("clear_tilt", 0.0))))
+        feasible: list[ActionVariant] = []
         factors = self.settings.slow_factors
-        for planner in action_planners(action):
-            plan = planner(self.world, lift)
+        for name, planner, plan in planned:
+            if len(feasible) == self.settings.max_action_variants:
+                break
             # The slowest first: if the arm cannot follow that, it follows none.
             if not self._followable(stretch(plan, factors[-1]), lift, q_lifted):
                 continue
             for factor in factors:
                 if factor == factors[-1] or self._followable(stretch(plan, factor), lift, q_lifted):
-                    feasible.append(ActionVariant(planner, factor))
+                    feasible.append(ActionVariant(planner, factor, name))
                     break
         return feasible
 

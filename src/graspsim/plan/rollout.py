@@ -60,10 +60,14 @@ class ArmActionResult:
     result: ActionResult
     arm_lag_m: float  # the most the hand lagged behind the action's targets
     arm_slowed: int  # the factor the action was slowed by so that the arm could follow (1: not)
+    variant: str | None = None  # which of the action's ways was carried out (pour), last
+    tried: list[str] = field(default_factory=list)  # the named ways rolled out, in turn
 
     def to_dict(self) -> dict[str, Any]:
         data = self.result.to_dict()
         data["metrics"].update(arm_lag_m=self.arm_lag_m, arm_slowed=self.arm_slowed)
+        if self.variant is not None:
+            data["metrics"].update(arm_variant=self.variant, arm_variants_tried=self.tried)
         return data
 
 
@@ -161,6 +165,7 @@ def _action(
     judge = ACTIONS[action].judge
     q_lifted = plan.lift_joints.joints[-1]
     result: ArmActionResult | None = None
+    tried: list[str] = []
     for index, variant in enumerate(plan.action_variants):
         if index and lift.lifted_state is not None:
             world.set_state(lift.lifted_state)
@@ -171,7 +176,11 @@ def _action(
             stepper.tick(tracked.joints[tick], tracked.fingers[tick])
             trace.record(world)
         lag = round(float(tracked.position_error_m.max()), 4)
-        result = ArmActionResult(judge(trace, action_plan, world), lag, variant.slowed)
+        if variant.name is not None:
+            tried.append(variant.name)
+        result = ArmActionResult(
+            judge(trace, action_plan, world), lag, variant.slowed, variant.name, list(tried)
+        )
         if result.result.verdict.reason not in POUR_RETRIED:
             break
     if result is None:

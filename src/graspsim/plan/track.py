@@ -55,6 +55,7 @@ def track_schedule(
     *,
     stride: int = 1,
     also: tuple[int, ...] = (),
+    give_up_m: float | None = None,
 ) -> TrackedSchedule:
     """The joint targets that follow ``schedule`` from ``q_start``.
 
@@ -62,6 +63,10 @@ def track_schedule(
     step of ``stride`` ticks each; the rows between get joint targets interpolated linearly,
     which on the short moves between solved rows (a few centimetres) stays within a
     millimetre of the hand's path.
+
+    ``give_up_m``: once the hand lags more than this behind a solved row, stop solving (a
+    feasibility check that fails on the first such lag need not follow the rest): the later
+    rows keep that configuration and that error.
     """
     mount, fingers = schedule.arrays()
     rows: list[Any] = [np.arange(0, len(mount), stride), [len(mount) - 1], list(also)]
@@ -82,6 +87,9 @@ def track_schedule(
         error = pose_error(ik.current_pose(), target)
         at_solved[k], position[k], angle[k] = q, *error
         previous = row
+        if give_up_m is not None and error[0] > give_up_m:
+            at_solved[k:], position[k:], angle[k:] = q, *error
+            break
     ticks = np.arange(len(mount))
     joints = np.column_stack(
         [np.interp(ticks, solved, at_solved[:, j]) for j in range(at_solved.shape[1])]
