@@ -124,3 +124,29 @@ def test_planning_reports_reachability_apart_from_time():
         assert figures["planning_median_qp_solves_past_reach_bound"] > 0
         assert figures["planning_median_collision_checks_past_reach_bound"] > 0
         assert figures["planning_attempt_in_ik_iterations"] > 0
+
+
+def test_robust_reports_adaptive_cost_and_agreement_on_a_tiny_run():
+    """One coke-can grasp, lift and clean, at K = 3 (the section's own: all six labels, K 8):
+    the keys, the counts, and figures physics could break (adaptive costs no more than all K)."""
+    from graspsim.bench import robust
+
+    figures = robust.run("coke_can", trials=1, worlds=3, labels=("lift", "clean"))
+    assert figures["robust_k"] == 3 and figures["robust_min_trials"] == 2
+    assert figures["robust_grasps"] == 1 and figures["robust_labels_compared"] == 2
+    for key in (
+        "robust_full_k_agreement",
+        "robust_retest_agreement",
+        "nominal_retest_agreement",
+        "robust_nominal_agreement",
+        "robust_all_k_share",
+    ):
+        assert 0.0 <= figures[key] <= 1.0, key  # fmt: skip
+    # Adaptive K: one world at least, all 3 at most, per label; so the cost lies between one
+    # perturbed world's and all K's (each perturbed world costs about a nominal label).
+    assert 1.0 <= figures["robust_worlds_per_label"] <= 3.0
+    assert 1.5 < figures["robust_cost_ratio"] <= figures["robust_cost_ratio_full_k"] < 5.0
+    assert figures["robust_cpu_ratio"] > 1.0
+    assert len(figures["robust_disagreements"]) == round(
+        2 * (1 - figures["robust_full_k_agreement"])
+    )

@@ -103,13 +103,15 @@ def test_trial_perturb_reports_robust_rates_beside_the_nominal_label(capsys):
     lift = data["results"]["lift"]
     assert lift["valid"] is True and lift["reason"] == "ok"  # the nominal label, as ever
     robust = lift["robust"]
-    assert robust["trials"] == 3 and 0 <= robust["successes"] <= 3
+    # Adaptive K: up to 3 worlds, fewer once the verdict is decided.
+    assert robust["max_trials"] == 3 and 1 <= robust["trials"] <= 3
+    assert 0 <= robust["successes"] <= robust["trials"]
     assert robust["valid"] == (robust["rate"] >= 0.8)
     lo, hi = robust["interval"]
     assert 0.0 <= lo <= robust["rate"] <= hi <= 1.0
     assert main(argv) == 0
     line = capsys.readouterr().out.strip()
-    assert line.startswith("lift: valid (ok) · robust ") and "/3 = " in line, line
+    assert line.startswith("lift: valid (ok) · robust ") and f"/{robust['trials']} = " in line
 
 
 @pytest.mark.parametrize(

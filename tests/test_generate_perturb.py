@@ -50,9 +50,15 @@ def test_robust_columns_sit_beside_the_nominal_labels(perturbed, tmp_path):
             successes = f[schema.robust_path(action, "successes")][:]
             valid = f[schema.robust_path(action, "valid")][:]
             outcomes = f[schema.robust_path(action, "outcomes")][:]
+            rolled = f[schema.robust_path(action, "rolled")][:]
             assert trials.dtype == np.int16 and successes.dtype == np.int16
             assert valid.dtype == bool and outcomes.shape == (2, 3) and outcomes.dtype == bool
-            assert (trials == 3).all() and np.array_equal(successes, outcomes.sum(axis=1))
+            assert rolled.shape == (2, 3) and rolled.dtype == bool
+            # Adaptive K: each action's worlds are the first `trials`, and only they count.
+            assert ((trials >= 1) & (trials <= 3)).all()
+            assert np.array_equal(rolled, np.arange(3) < trials[:, None])
+            assert not (outcomes & ~rolled).any()
+            assert np.array_equal(successes, outcomes.sum(axis=1))
             assert np.array_equal(valid, successes / trials >= 0.8)
     # The nominal labels are those of the same job without perturbed worlds.
     plain = tmp_path / "plain.h5"
@@ -62,6 +68,17 @@ def test_robust_columns_sit_beside_the_nominal_labels(perturbed, tmp_path):
     for action in ("lift", "clean"):
         assert np.array_equal(a.labels[action], b.labels[action])
         assert np.array_equal(a.reasons[action], b.reasons[action])
+    # --perturb-full rolls every action out in all K worlds, the adaptive run's among them.
+    full = tmp_path / "full.h5"
+    assert main(["generate", *JOB, "--perturb-full", "--workers", "1", "--out", str(full)]) == 0
+    c = gd.open(full)
+    assert not c.sim_config.perturbation.adaptive
+    for action in ("lift", "clean"):
+        rolled = a.robust[action]["rolled"]
+        assert c.robust[action]["rolled"].all() and (c.robust[action]["trials"] == 3).all()
+        assert np.array_equal(
+            a.robust[action]["outcomes"][rolled], c.robust[action]["outcomes"][rolled]
+        )
 
 
 def test_the_perturbation_settings_are_recorded_and_round_trip(perturbed, capsys):
@@ -76,14 +93,19 @@ def test_the_perturbation_settings_are_recorded_and_round_trip(perturbed, capsys
     assert "robust" in capsys.readouterr().out
 
 
-def test_replay_re_simulates_each_perturbed_world_from_the_file(perturbed, capsys):
-    outcomes = gd.open(perturbed).robust["lift"]["outcomes"]
-    for k in range(3):
-        argv = ["replay", str(perturbed), "--index", "0", "--action", "lift"]
+def test_replay_re_simulates_each_perturbed_world_from_the_file(perturbed, capfd):
+    robust = gd.open(perturbed).robust["lift"]
+    outcomes, rolled = robust["outcomes"], robust["rolled"]
+    argv = ["replay", str(perturbed), "--index", "0", "--action", "lift"]
+    for k in np.flatnonzero(rolled[0]).tolist():
         assert main([*argv, "--perturbation", str(k), "--json"]) == 0
-        result = json.loads(capsys.readouterr().out)
+        result = json.loads(capfd.readouterr().out)
         assert result["stored"] is bool(outcomes[0, k]) and result["match"] is True, result
         assert result["perturbation"]["index"] == k
+    # A world adaptive K did not roll out has no stored outcome to compare with: refused.
+    for k in np.flatnonzero(~rolled[0]).tolist():
+        _refused(capfd, [*argv, "--perturbation", str(k)], "was not rolled out")
+    _refused(capfd, [*argv, "--perturbation", "3"], "out of range")
 
 
 def test_sigkill_then_resume_equals_one_run(perturbed, tmp_path, capfd):

@@ -215,6 +215,11 @@ class PerturbationConfig:
     ``deep_collision_m`` inside the object or the table is refused (``collision``), and the
     approach's shove is not judged (no ``approach_collision``). An action is robustly valid when
     its success rate over the worlds is at least ``valid_threshold``. ``trials`` 0: none.
+
+    ``adaptive``: stop rolling out an action once :class:`~graspsim.sim.perturb.StoppingRule`
+    decides its verdict (exactly, when no outcome of the remaining worlds could change it, or,
+    after ``min_trials`` worlds, when they all agree); worlds stop once every action is decided,
+    so only borderline grasps get all ``trials``. False: every action in all ``trials`` worlds.
     """
 
     trials: int = 0  # K perturbed worlds per grasp (0: none)
@@ -227,12 +232,16 @@ class PerturbationConfig:
     vary_contents: bool = True
     deep_collision_m: float = 0.005  # an open hand deeper than this in something is refused
     valid_threshold: float = 0.8  # robustly valid: success rate >= this
+    adaptive: bool = True  # stop an action's worlds once its verdict is decided
+    min_trials: int = 2  # worlds that must agree before agreement alone decides (adaptive)
 
     def __post_init__(self) -> None:
         if self.trials < 0:
             raise InputError(f"perturbation.trials must be >= 0, got {self.trials}")
         if self.seed < 0:
             raise InputError(f"perturbation.seed must be >= 0, got {self.seed}")
+        if self.min_trials < 1:
+            raise InputError(f"perturbation.min_trials must be >= 1, got {self.min_trials}")
         for name in ("translation_sigma_m", "rotation_sigma_deg", "deep_collision_m"):
             value = getattr(self, name)
             if not value >= 0.0:  # NaN fails too

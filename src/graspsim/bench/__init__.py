@@ -16,8 +16,8 @@ merges them in order, after the figures of the machine they were measured on
 ``quick=True`` is the short run (``graspsim bench --quick``): fewer lift trials and labelled
 grasps per object, the same figures and the same fast-against-reference agreement, measured
 the same way in the same run; ``bench_mode`` says ``quick``, and each section's counts
-(``lift_trials``, ``labels_compared``, ``planning_attempts``) say how many measurements a
-figure rests on.
+(``lift_trials``, ``labels_compared``, ``robust_labels_compared``, ``planning_attempts``) say
+how many measurements a figure rests on.
 """
 
 from __future__ import annotations
@@ -37,6 +37,7 @@ from graspsim.errors import InputError
 # ``trials``: None for the section's own default, which ``quick`` makes smaller).
 SECTIONS: dict[str, str] = {
     "labelling": "graspsim.bench.labelling",
+    "robust": "graspsim.bench.robust",
     "learning": "graspsim.bench.learning",
     "planning": "graspsim.bench.planning",
 }

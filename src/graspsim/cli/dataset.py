@@ -9,8 +9,8 @@ from graspsim.cli.common import add_command, positive_int, print_json
 
 GENERATE_FLAGS = (
     "objects", "grasps_per_object", "sampler", "uniform_share", "grasps", "actions", "seed",
-    "chunk_size", "fidelity", "perturb", "perturb_seed", "perturb_max", "workers", "backend",
-    "ray_address", "out",
+    "chunk_size", "fidelity", "perturb", "perturb_seed", "perturb_max", "perturb_full",
+    "workers", "backend", "ray_address", "out",
 )  # fmt: skip
 
 
@@ -20,6 +20,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
     flags = {name: getattr(args, name) for name in GENERATE_FLAGS}
     flags["resume"] = True if args.resume else None
     flags["overwrite"] = True if args.overwrite else None
+    flags["perturb_full"] = True if args.perturb_full else None
     settings = settings_from(args.config, flags)
     job = job_from_settings(settings)
     options = run_options_from_settings(settings)
@@ -173,11 +174,14 @@ def register(commands: argparse._SubParsersAction) -> None:
     what.add_argument("--fidelity", choices=["fast", "reference"], help="default fast")
     what.add_argument(
         "--perturb", type=int, metavar="K",
-        help="also label every grasp in K perturbed worlds (graspsim.config.PerturbationConfig): "
-        "robust/<action>/{trials,successes,valid,outcomes} beside labels/<action>",
+        help="also label every grasp in up to K perturbed worlds (graspsim.config."
+        "PerturbationConfig; an action stops once its robust verdict is decided): "
+        "robust/<action>/{trials,successes,valid,outcomes,rolled} beside labels/<action>",
     )  # fmt: skip
     what.add_argument("--perturb-seed", type=int, metavar="S", help="world k from (S, k); 0")
     what.add_argument("--perturb-max", type=int, metavar="N", help="refuse --perturb above N (64)")
+    what.add_argument("--perturb-full", action="store_true",
+                      help="roll every action out in all K worlds (no adaptive stop)")  # fmt: skip
     how = generate.add_argument_group("how to run it (never changes a label)")
     how.add_argument("--workers", type=positive_int, help="processes (default: all cores)")
     how.add_argument("--backend", choices=["local", "ray"], help="default local")

@@ -41,8 +41,8 @@ def register(commands: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     bench.add_argument(
         "--trials", type=positive_int, default=None,
-        help="lift trials per object (default 12, 4 with --quick); caps the planning section's "
-        "24 grasps",
+        help="lift trials per object (default 12, 4 with --quick); caps the robust section's "
+        "grasps per object (4, 1 with --quick) and the planning section's 24 grasps",
     )  # fmt: skip
     bench.add_argument(
         "--quick", action="store_true",
@@ -51,7 +51,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     bench.add_argument(
         "--section", action="append", default=None,
-        help="only this section (repeatable): labelling, learning, planning",
+        help="only this section (repeatable): labelling, robust, learning, planning",
     )  # fmt: skip
     bench.add_argument("--seed", type=int, default=0)
     bench.add_argument("--json", action="store_true")

@@ -203,15 +203,26 @@ class Dataset:
 
     @cached_property
     def robust(self) -> dict[str, dict[str, np.ndarray]]:
-        """``action -> {"trials", "successes", "valid", "outcomes"}`` (``schema.ROBUST_COLUMNS``)
-        of a dataset generated with ``--perturb K``; empty otherwise. ``labels`` stays the
-        nominal label."""
+        """``action -> {"trials", "successes", "valid", "outcomes", "rolled"}``
+        (``schema.ROBUST_COLUMNS``) of a dataset generated with ``--perturb K``; empty otherwise.
+        ``labels`` stays the nominal label. A file made before adaptive K has no ``rolled``:
+        its worlds k < trials were rolled out."""
         with self._file() as f:
             present = [a for a in self.actions if schema.robust_path(a) in f]
-        return {
-            a: {c: self._read(schema.robust_path(a, c)) for c in schema.ROBUST_COLUMNS}
-            for a in present
-        }
+            stored = {a: schema.robust_path(a, "rolled") in f for a in present}
+        robust = {}
+        for a in present:
+            columns = {
+                c: self._read(schema.robust_path(a, c))
+                for c in schema.ROBUST_COLUMNS
+                if c != "rolled" or stored[a]
+            }
+            if not stored[a]:
+                columns["rolled"] = schema.rolled_prefix(
+                    columns["trials"], columns["outcomes"].shape[1]
+                )
+            robust[a] = columns
+        return robust
 
     @property
     def object_names(self) -> list[str]:

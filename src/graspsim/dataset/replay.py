@@ -30,7 +30,8 @@ def replay(
 
     ``perturbation`` k: replay the grasp in perturbed world k instead (drawn again from the
     file's ``sim.perturbation`` settings and k alone) and compare with the stored
-    ``robust/<action>/outcomes[index, k]``."""
+    ``robust/<action>/outcomes[index, k]``; refused where adaptive K did not roll world k out
+    for the action (``robust/<action>/rolled[index, k]`` False)."""
     from graspsim.scene.hand_world import TrialWorld
     from graspsim.sim.label import label_in_world
 
@@ -80,8 +81,14 @@ def _replay_perturbed(
         )
     columns = dataset.robust[action]
     trials = int(columns["trials"][index])
-    if not 0 <= k < trials:
-        raise InputError(f"--perturbation {k} out of range: grasp {index} has {trials} worlds")
+    worlds = columns["rolled"].shape[1]
+    if not 0 <= k < worlds:
+        raise InputError(f"--perturbation {k} out of range: the file has {worlds} worlds")
+    if not columns["rolled"][index, k]:
+        raise InputError(
+            f"perturbed world {k} of grasp {index} was not rolled out for {action}: its verdict "
+            f"was decided after {trials} of {worlds} worlds (adaptive K); nothing to compare"
+        )
     settings = world.config.perturbation
     ((drawn, labels),) = perturbed_labels(world, dataset.poses[index], [action], settings, [k])
     stored = bool(columns["outcomes"][index, k])

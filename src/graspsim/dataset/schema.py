@@ -11,6 +11,8 @@ import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
+import numpy as np
+
 # The file's kind and layout version. Readers refuse newer versions; bump on any change that an
 # old reader would misread.
 FORMAT = "graspsim-dataset"
@@ -68,10 +70,17 @@ def metrics_path(action: str, metric: str | None = None) -> str:
 
 # Robust labels (``generate --perturb K``), beside the nominal ``labels/<action>``: each grasp
 # labelled in K perturbed worlds (graspsim.sim.perturb; the settings are the file's
-# config ``sim.perturbation``). Per action: ``trials`` and ``successes`` (N,) int16, ``valid``
-# (N,) bool (successes / trials >= perturbation.valid_threshold), ``outcomes`` (N, K) bool
-# (world k's label; False where k >= trials).
-ROBUST_COLUMNS = ("trials", "successes", "valid", "outcomes")
+# config ``sim.perturbation``). Per action: ``trials`` and ``successes`` (N,) int16 (of the
+# worlds rolled out: adaptive K stops an action once its verdict is decided), ``valid`` (N,)
+# bool (successes / trials >= perturbation.valid_threshold), ``outcomes`` (N, K) bool (world
+# k's label; False where not rolled out) and ``rolled`` (N, K) bool (world k rolled out; a file
+# without it, made before adaptive K, rolled out worlds k < trials).
+ROBUST_COLUMNS = ("trials", "successes", "valid", "outcomes", "rolled")
+
+
+def rolled_prefix(trials: np.ndarray, worlds: int) -> np.ndarray:
+    """``(N, K)`` bool: worlds ``k < trials[i]``, the ``rolled`` of a file made before it."""
+    return np.arange(worlds)[None, :] < np.asarray(trials)[:, None]
 
 
 def robust_path(action: str, column: str | None = None) -> str:

@@ -38,7 +38,8 @@ class UnitResult:
     labels: dict[str, np.ndarray]  # action -> (n,) bool
     reasons: dict[str, np.ndarray]  # action -> (n,) str
     metrics: dict[str, dict[str, np.ndarray]]  # action -> metric -> (n,) float32
-    # action -> {"trials", "successes": (n,) int16, "valid": (n,) bool, "outcomes": (n, K) bool}
+    # action -> {"trials", "successes": (n,) int16, "valid": (n,) bool, "outcomes", "rolled":
+    # (n, K) bool}
     # (schema.ROBUST_COLUMNS); empty without perturbed worlds.
     robust: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
 
@@ -135,10 +136,21 @@ class UnitResult:
             reasons={a: members["reasons"][:, i] for i, a in enumerate(actions)},
             metrics=metrics,
             robust={
-                a: {c: members[f"robust_{c}"][:, i] for c in schema.ROBUST_COLUMNS}
+                a: _robust_of(members, i)
                 for i, a in enumerate(members.get("robust_actions", np.zeros(0, str)).tolist())
             },
         )
+
+
+def _robust_of(members: Mapping[str, np.ndarray], i: int) -> dict[str, np.ndarray]:
+    """Robust action ``i``'s columns of a unit file; ``rolled`` derived (worlds k < trials) in a
+    unit file written before adaptive K."""
+    columns = {c: members[f"robust_{c}"][:, i] for c in schema.ROBUST_COLUMNS if c != "rolled"}
+    if "robust_rolled" in members:
+        columns["rolled"] = members["robust_rolled"][:, i]
+    else:
+        columns["rolled"] = schema.rolled_prefix(columns["trials"], columns["outcomes"].shape[1])
+    return columns
 
 
 def fsync(path: Path) -> None:

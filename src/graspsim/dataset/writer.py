@@ -151,6 +151,7 @@ def write_dataset(
                         ("successes", (total,), np.int16),
                         ("valid", (total,), bool),
                         ("outcomes", (total, robust_worlds), bool),
+                        ("rolled", (total, robust_worlds), bool),
                     ):
                         key = schema.robust_path(action, part)
                         columns[key] = _create(f, key, shape, dtype)

@@ -30,7 +30,7 @@ from graspsim.generate.job import (
 
 JOB_KEYS = frozenset({
     "objects", "grasps_per_object", "sampler", "uniform_share", "grasps", "actions", "seed",
-    "chunk_size", "fidelity", "config", "perturb", "perturb_seed", "perturb_max",
+    "chunk_size", "fidelity", "config", "perturb", "perturb_seed", "perturb_max", "perturb_full",
 })  # fmt: skip
 # The most perturbed worlds a grasp unless perturb_max (--perturb-max) raises it.
 PERTURB_MAX = 64
@@ -155,6 +155,8 @@ def _sim_config(settings: Mapping[str, Any]) -> Config:
         if seed < 0:
             raise InputError(f"perturb_seed must be >= 0, got {seed}")
         data["perturbation"] = {**data["perturbation"], "seed": seed}
+    if _typed(settings, "perturb_full", bool, False):  # every action in all K worlds
+        data["perturbation"] = {**data["perturbation"], "adaptive": False}
     return Config.from_dict(data)
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 from collections import OrderedDict
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -16,6 +17,7 @@ from graspsim.config import Config
 from graspsim.dataset.shards import UnitResult
 from graspsim.generate.job import Unit, unit_seed
 from graspsim.scene.hand_world import TrialWorld
+from graspsim.sim.results import LabelResult
 
 
 @dataclass(frozen=True)
@@ -93,36 +95,50 @@ def label_unit(
     world = worlds.world_for(record, context)
     poses, widths, samplers = unit_grasps(unit, world, context.seed)
     # Typed results become the file's columns here, once (JSON-ready dicts, then columns).
-    outcomes = [label_in_world(world, pose, context.actions).to_dict() for pose in poses]
-    robust = robust_columns(world, poses, context.actions)
+    labels = [label_in_world(world, pose, context.actions) for pose in poses]
+    outcomes = [result.to_dict() for result in labels]
+    robust = robust_columns(world, poses, context.actions, labels)
     return UnitResult.from_outcomes(
         unit.key, unit.object_name, poses, widths, samplers, context.actions, outcomes, robust
     )
 
 
 def robust_columns(
-    world: TrialWorld, poses: np.ndarray, actions: tuple[str, ...]
+    world: TrialWorld,
+    poses: np.ndarray,
+    actions: tuple[str, ...],
+    nominal: Sequence[LabelResult] | None = None,
 ) -> dict[str, dict[str, np.ndarray]]:
-    """Each grasp labelled in the config's K perturbed worlds (:mod:`graspsim.sim.perturb`), as
-    the unit's robust columns per action (``dataset.schema.ROBUST_COLUMNS``); empty for K 0."""
+    """Each grasp labelled in up to the config's K perturbed worlds (:mod:`graspsim.sim.perturb`,
+    adaptive K unless ``perturbation.adaptive`` is off; ``nominal``: each grasp's nominal labels,
+    a vote in the stopping rule), as the unit's robust columns per action
+    (``dataset.schema.ROBUST_COLUMNS``): ``rolled[i, k]`` marks the worlds grasp i's action was
+    rolled out in, ``outcomes`` their verdicts (False elsewhere); empty for K 0."""
     from graspsim.sim.perturb import robust_labels
 
     settings = world.config.perturbation
     if settings.trials == 0:
         return {}
-    tallies = [robust_labels(world, pose, actions, settings) for pose in poses]
+    known = [None] * len(poses) if nominal is None else list(nominal)
+    tallies = [
+        robust_labels(world, pose, actions, settings, nominal=labels)
+        for pose, labels in zip(poses, known, strict=True)
+    ]
     n, k = len(poses), settings.trials
     columns = {}
     for action in actions:
         outcomes = np.zeros((n, k), dtype=bool)
+        rolled = np.zeros((n, k), dtype=bool)
         for row, tally in enumerate(tallies):
-            done = tally.outcomes[action]
-            outcomes[row, : len(done)] = done
+            worlds = tally.worlds.get(action, [])
+            outcomes[row, worlds] = tally.outcomes.get(action, [])
+            rolled[row, worlds] = True
         rates = [tally.rate(action) for tally in tallies]
         columns[action] = {
             "trials": np.array([r.trials for r in rates], dtype=np.int16),
             "successes": np.array([r.successes for r in rates], dtype=np.int16),
             "valid": np.array([r.valid for r in rates], dtype=bool),
             "outcomes": outcomes,
+            "rolled": rolled,
         }
     return columns

@@ -17,6 +17,7 @@ from graspsim.config import DEFAULT, Config, LiftCriteria
 from graspsim.errors import InputError
 from graspsim.frames import normalize_pose7
 from graspsim.sampling.width import closing_width
+from graspsim.scene import TARGET_GLASS_CENTER
 from graspsim.scene.hand_world import TrialWorld, object_to_world
 from graspsim.sim.actions import ACTIONS, parse_actions
 from graspsim.sim.results import ActionResult, LabelResult, Verdict
@@ -35,13 +36,17 @@ def check_grasp(record: ObjectRecord, pose: np.ndarray, gripper: GripperSpec) ->
     return pose
 
 
-def video_camera(world: TrialWorld, grasp_world: np.ndarray):
-    """The view of a grasp's video: beside the object and the grasp, from 150 degrees."""
+def video_camera(world: TrialWorld, grasp_world: np.ndarray, actions: Sequence[str] = ()):
+    """The view of a grasp's video: beside the object and the grasp, from 150 degrees; with a
+    pour among ``actions``, beside the target glass too (the contents' end is the label)."""
     from graspsim.render import orbit_camera
 
     centre = (world.start_object_pose_world()[:3, 3] + grasp_world[:3, 3]) / 2
-    centre[2] += 0.05
     extent = max(0.25, float(max(world.record.extents_m)) * 1.8)
+    if "pour" in actions and world.record.opening is not None:
+        centre = (centre + TARGET_GLASS_CENTER) / 2
+        extent += float(np.linalg.norm(TARGET_GLASS_CENTER[:2] - centre[:2]))
+    centre[2] += 0.05
     return orbit_camera(centre, extent, azimuth=150.0, elevation=-18.0)
 
 
@@ -66,7 +71,7 @@ def label_in_world(
         return _label(world, pose, actions, on_tick, lift_criteria)
     from graspsim.render import VideoRecorder
 
-    camera = video_camera(world, object_to_world(world, pose))
+    camera = video_camera(world, object_to_world(world, pose), actions)
     tick_s = world.config.trial.control_period_steps * world.model.opt.timestep
     recorder = VideoRecorder(world.model, tick_s, camera)
 
@@ -123,20 +128,23 @@ def label_grasp(
 
     The checked entry point of ``graspsim trial``, and its JSON: ``actions`` is parsed, the
     pose checked (a grasp wider than the opening is refused), and ``video`` rendered if asked.
-    With ``config.perturbation.trials`` K > 0, the grasp is also labelled in K perturbed worlds
-    (:mod:`graspsim.sim.perturb`) and each action's result (``lift`` too) gains ``"robust"``:
-    ``{"trials", "successes", "rate", "valid", "interval", "reasons"}``; the nominal label is
+    With ``config.perturbation.trials`` K > 0, the grasp is also labelled in up to K perturbed
+    worlds (:mod:`graspsim.sim.perturb`; each action only until its robust verdict is decided,
+    unless ``perturbation.adaptive`` is off) and each action's result (``lift`` too) gains
+    ``"robust"``: ``{"trials", "max_trials", "successes", "rate", "valid", "interval",
+    "reasons"}`` (``trials``: the worlds rolled out, of ``max_trials`` K); the nominal label is
     unchanged.
     """
     record = object_name if isinstance(object_name, ObjectRecord) else get_object(object_name)
     wanted = parse_actions(actions)
     pose = check_grasp(record, np.asarray(pose, dtype=float), gripper)
     world = world or TrialWorld.build(record, config, gripper=gripper)
-    results = label_in_world(world, pose, wanted, video=video).to_dict()
+    labels = label_in_world(world, pose, wanted, video=video)
+    results = labels.to_dict()
     if world.config.perturbation.trials > 0:
         from graspsim.sim.perturb import robust_labels
 
-        tally = robust_labels(world, pose, wanted, world.config.perturbation)
+        tally = robust_labels(world, pose, wanted, world.config.perturbation, nominal=labels)
         for name, rate in tally.rates().items():
             results[name]["robust"] = rate.to_dict()
     return {

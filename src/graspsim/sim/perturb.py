@@ -32,12 +32,17 @@ the simulator's. One concept, in four parts:
   settled start are put back exactly. Constants MuJoCo derives at compile time
   (``body_invweight0``, which scales contact softness) are left at the nominal model's;
 - **rolling out** (:func:`perturbed_labels`): the grasp, offset in its own frame, labelled in
-  each world; a loop over k that a caller may stop early (adaptive K). A perturbed grasp is
-  carried out as a robot carries out its miss (:func:`executed_criteria`): the hand approaches
-  the perturbed target and a finger that grazes the object shoves it; only an open hand deeper
-  than ``deep_collision_m`` in the object or the table is refused, and the shove is not judged;
-- **summarising** (:class:`RobustTally`, :class:`RobustRate`): per action, successes of trials,
-  the Wilson 95 % interval, and ``valid`` when the rate reaches ``valid_threshold``.
+  each world; a loop over k that a caller may stop early. A perturbed grasp is carried out as a
+  robot carries out its miss (:func:`executed_criteria`): the hand approaches the perturbed
+  target and a finger that grazes the object shoves it; only an open hand deeper than
+  ``deep_collision_m`` in the object or the table is refused, and the shove is not judged;
+- **stopping** (:class:`StoppingRule`, :func:`robust_labels`): adaptive K. Worlds are rolled
+  out in order k = 0, 1, ...; after each, every action whose verdict over all K the rule has
+  decided is rolled out no further, the next world is simulated for the actions still open (its
+  approach, close and lift serve them all) and the worlds stop once none is open;
+- **summarising** (:class:`RobustTally`, :class:`RobustRate`): per action, successes of the
+  worlds it was rolled out in, the Wilson 95 % interval, and ``valid`` when the rate reaches
+  ``valid_threshold`` (which is the rule's decision, :class:`StoppingRule`).
 
 The nominal world's label stays the label; the robust rate is extra.
 """
@@ -47,7 +52,7 @@ from __future__ import annotations
 import contextlib
 import math
 from collections import Counter
-from collections.abc import Iterator, Sequence
+from collections.abc import Collection, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -230,6 +235,95 @@ def perturbed_labels(
         yield p, result
 
 
+# --------------------------------------------------------------------------- stopping
+
+
+@dataclass(frozen=True)
+class StoppingRule:
+    """When one action's robust verdict over ``trials`` (K) worlds is decided, after ``n`` of
+    them were rolled out with ``s`` successes (:meth:`verdict`), the nominal world's verdict
+    known or not.
+
+    Over all K worlds the verdict is ``S_K / K >= threshold``, that is ``S_K >= need``, ``need``
+    the least integer with ``need / K >= threshold`` (:attr:`need`, the very float comparison
+    :attr:`RobustRate.valid` makes). After n worlds ``S_K`` lies in ``[s, s + K - n]``, so:
+
+    1. **exact** (curtailment): valid once ``s >= need``, invalid once ``s + K - n < need``:
+       no outcome of the worlds left can change it. At threshold 0.8 and K = 8 (need 7) this
+       stops an invalid action at its second failure but a valid one only at its seventh
+       success: alone it saves little where most labels are valid;
+    2. **agreement**: once the n perturbed worlds all agree (``s = n`` or ``s = 0``) and they,
+       with the nominal world if its verdict is known and the same, number at least
+       ``min_trials``: their verdict. The nominal world costs nothing more (it was simulated for
+       the label) and is the world a perturbation is drawn about, so with the default
+       ``min_trials`` 2 one perturbed world that agrees with it decides, and one that does not
+       leaves the action to two perturbed worlds that agree, or to rule 1. Not exact: an action
+       of success rate p over the perturbed worlds is decided wrongly when its first
+       ``m = min_trials - 1`` worlds (nominal valid) pass and ``Bin(K - m, 1 - p) > K - need``
+       of the rest fail, with probability ``p^m P(Bin(K - m, 1 - p) > K - need)``; at K = 8,
+       need 7, m = 1: 0.0020 for p = 0.99, 0.042 for 0.95, 0.135 for 0.9, 0.34 for 0.8
+       (without the nominal, m = 2: 0.0014, 0.030, 0.093, 0.22). Nominal invalid: wrong when
+       world 0 fails and all 7 others pass, ``(1 - p) p^7`` (at most 0.049, p = 7/8), or, as
+       without the nominal, when worlds 0 and 1 pass and two of the rest fail. Only actions
+       near the threshold risk it (``graspsim bench --section robust`` measures how
+       many: ``robust_full_k_agreement``); a perturbed world that disagrees with the others
+       rules agreement out for good and rule 1 alone goes on: borderline actions get all K.
+
+    Either way the decided verdict is the rate's over the perturbed worlds rolled out: rule 1's
+    valid has ``s / n >= s / K >= need / K >= threshold``, its invalid
+    ``s / n <= (s + K - n) / K <= (need - 1) / K < threshold``, and agreement's rate is 1 or 0.
+
+    The Wilson interval (:func:`wilson_interval`) would decide no better: after n successes of n
+    its lower bound is ``n / (n + z^2)``, above 0.8 only from n = 16 (``4 z^2 = 15.4``), so at
+    K = 8 it never decides valid, and it excludes 0.8 from above only where rule 1 has decided
+    (1 of 3: upper bound 0.79). ``min_trials > K``: rule 1 alone, so adaptive K always agrees
+    with all K. ``adaptive`` False: undecided until all K worlds are in.
+    """
+
+    trials: int
+    threshold: float
+    min_trials: int = 2
+    adaptive: bool = True
+
+    @classmethod
+    def of(cls, config: PerturbationConfig) -> StoppingRule:
+        return cls(config.trials, config.valid_threshold, config.min_trials, config.adaptive)
+
+    @property
+    def need(self) -> int:
+        """The least successes of K that make the action valid (K + 1: none can)."""
+        k = self.trials
+        return next((s for s in range(k + 1) if k and s / k >= self.threshold), k + 1)
+
+    def verdict(self, successes: int, trials: int, nominal: bool | None = None) -> bool | None:
+        """The decided verdict after ``successes`` of ``trials`` perturbed worlds (``nominal``:
+        the nominal world's verdict, None: not known), None while open."""
+        if trials <= 0:
+            return None  # a rate needs one perturbed world at least, whatever the threshold
+        if trials >= self.trials:
+            return successes >= self.need
+        if not self.adaptive:
+            return None
+        if successes >= self.need:
+            return True
+        if successes + self.trials - trials < self.need:
+            return False
+        if successes in (0, trials):
+            unanimous = successes == trials
+            if trials + (nominal is not None and bool(nominal) == unanimous) >= self.min_trials:
+                return unanimous
+        return None
+
+    def rolled_out(self, outcomes: Sequence[bool], nominal: bool | None = None) -> int:
+        """How many of ``outcomes`` (worlds 0, 1, ... in order) the rule rolls out."""
+        successes = 0
+        for n, success in enumerate(outcomes, start=1):
+            successes += bool(success)
+            if self.verdict(successes, n, nominal) is not None:
+                return n
+        return len(outcomes)
+
+
 # --------------------------------------------------------------------------- summary
 
 
@@ -252,13 +346,15 @@ def wilson_interval(successes: int, trials: int, z: float = Z_95) -> tuple[float
 
 @dataclass(frozen=True)
 class RobustRate:
-    """One action's outcome over perturbed worlds: ``successes`` of ``trials``; ``valid`` when
-    the rate is at least ``threshold``; ``reasons``: how often each reason came."""
+    """One action's outcome over perturbed worlds: ``successes`` of the ``trials`` worlds it was
+    rolled out in (of ``max_trials`` asked; 0: ``trials``); ``valid`` when the rate is at least
+    ``threshold``; ``reasons``: how often each reason came."""
 
     trials: int
     successes: int
     threshold: float
     reasons: dict[str, int] = field(default_factory=dict)
+    max_trials: int = 0
 
     @property
     def rate(self) -> float:
@@ -276,6 +372,7 @@ class RobustRate:
         lo, hi = self.interval
         return {
             "trials": self.trials,
+            "max_trials": self.max_trials or self.trials,
             "successes": self.successes,
             "rate": round(self.rate, 4),
             "valid": self.valid,
@@ -285,36 +382,86 @@ class RobustRate:
 
 
 class RobustTally:
-    """Outcomes per action (``lift`` first) as perturbed worlds come in, and their rates."""
+    """Outcomes per action (``lift`` first) as perturbed worlds come in, and their rates.
 
-    def __init__(self, threshold: float) -> None:
+    ``worlds[action]``: the indices k of the worlds the action was rolled out in (in order),
+    ``outcomes[action]`` their verdicts; ``perturbations``: every world simulated for any
+    action; ``simulated_steps``: the physics steps of those worlds, settling included."""
+
+    def __init__(self, threshold: float, max_trials: int = 0) -> None:
         self.threshold = threshold
+        self.max_trials = max_trials
         self.outcomes: dict[str, list[bool]] = {}
+        self.worlds: dict[str, list[int]] = {}
         self.reasons: dict[str, Counter[str]] = {}
         self.perturbations: list[Perturbation] = []
+        self.simulated_steps = 0
 
-    def add(self, perturbation: Perturbation, labels: LabelResult) -> None:
+    def add(
+        self,
+        perturbation: Perturbation,
+        labels: LabelResult,
+        actions: Collection[str] | None = None,
+        steps: int = 0,
+    ) -> None:
+        """World ``perturbation``'s ``labels`` of ``actions`` (default: every one), ``steps``
+        physics steps simulating it."""
         self.perturbations.append(perturbation)
+        self.simulated_steps += steps
         for action, verdict in labels.verdicts().items():
+            if actions is not None and action not in actions:
+                continue
             self.outcomes.setdefault(action, []).append(verdict.valid)
+            self.worlds.setdefault(action, []).append(perturbation.index)
             self.reasons.setdefault(action, Counter())[verdict.reason] += 1
 
-    def rate(self, action: str) -> RobustRate:
+    def count(self, action: str) -> tuple[int, int]:
+        """``(successes, trials)`` of ``action`` so far."""
         outcomes = self.outcomes.get(action, [])
+        return sum(outcomes), len(outcomes)
+
+    def rate(self, action: str) -> RobustRate:
+        successes, trials = self.count(action)
         reasons = dict(self.reasons.get(action, Counter()).most_common())
-        return RobustRate(len(outcomes), sum(outcomes), self.threshold, reasons)
+        return RobustRate(trials, successes, self.threshold, reasons, self.max_trials)
 
     def rates(self) -> dict[str, RobustRate]:
         return {action: self.rate(action) for action in self.outcomes}
 
 
+def settle_steps(world: TrialWorld) -> int:
+    """The physics steps of settling a perturbed world's start (:meth:`TrialWorld.resettle`:
+    ``trial.object_settle_s`` of the primary model's timestep)."""
+    timestep = world.scenes()[0].model.opt.timestep
+    return int(round(world.config.trial.object_settle_s / timestep))
+
+
 def robust_labels(
-    world: TrialWorld, pose_object: np.ndarray, actions: Sequence[str], config: PerturbationConfig
+    world: TrialWorld,
+    pose_object: np.ndarray,
+    actions: Sequence[str],
+    config: PerturbationConfig,
+    nominal: LabelResult | None = None,
 ) -> RobustTally:
-    """``pose_object`` labelled in the ``config.trials`` perturbed worlds, tallied."""
-    tally = RobustTally(config.valid_threshold)
-    for perturbation, labels in perturbed_labels(world, pose_object, actions, config):
-        tally.add(perturbation, labels)
+    """``pose_object`` labelled in up to ``config.trials`` perturbed worlds, tallied: world k is
+    rolled out for the labels (``lift`` and ``actions``) :class:`StoppingRule` has not decided
+    after worlds 0 .. k-1 (``nominal``: the grasp's nominal labels, a vote in the rule's
+    agreement), and the worlds stop once every label is decided (all K without
+    ``config.adaptive``). The lift of world k is simulated whenever any label is open (every
+    action starts from it) but is counted for ``lift`` only while ``lift`` is open, so that each
+    label's record ends where the rule decided it."""
+    rule = StoppingRule.of(config)
+    tally = RobustTally(config.valid_threshold, config.trials)
+    labels = ["lift", *(a for a in actions if a != "lift")]
+    known = {} if nominal is None else {a: v.valid for a, v in nominal.verdicts().items()}
+    settling = settle_steps(world)
+    for k in range(config.trials):
+        open_ = [a for a in labels if rule.verdict(*tally.count(a), known.get(a)) is None]
+        if not open_:
+            break
+        rollouts = [a for a in open_ if a != "lift"]
+        for perturbation, result in perturbed_labels(world, pose_object, rollouts, config, [k]):
+            tally.add(perturbation, result, open_, settling + result.simulated_steps)
     return tally
 
 
@@ -322,10 +469,12 @@ __all__ = [
     "Perturbation",
     "RobustRate",
     "RobustTally",
+    "StoppingRule",
     "draw",
     "executed_criteria",
     "perturbed",
     "perturbed_labels",
     "robust_labels",
+    "settle_steps",
     "wilson_interval",
 ]

@@ -128,6 +128,13 @@ class LabelResult:
         """Every label, ``lift`` first."""
         return {"lift": self.lift.verdict, **{n: r.verdict for n, r in self.actions.items()}}
 
+    @property
+    def simulated_steps(self) -> int:
+        """Physics steps of the lift (approach and close included) and every rollout."""
+        return self.lift.metrics.simulated_steps + sum(
+            r.simulated_steps for r in self.actions.values()
+        )
+
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """``{action: {"valid", "reason", "metrics"}}``, ``lift`` first."""
         results = {"lift": self.lift.to_dict()}
