@@ -5,7 +5,8 @@ about a rollout that did not run.
 
 Margins. A label that sits near its threshold, or that chaotic contact order decides, is decided
 by one machine's arithmetic: the pour of the can with its mouth towards the wrist ended ``ok``
-on an Intel Xeon and ``missed_target`` on an AMD EPYC. So no label is asserted here without the
+on an Intel Xeon and ``missed_target`` on an AMD EPYC (the pour before issue 10). So no label
+is asserted here without the
 margin it was decided by. :data:`CRITERIA` names, for each (action, reason), the metrics of
 ``results[action]["metrics"]`` its judge compared, their thresholds in :mod:`graspsim.config`,
 and the least margin (how far on the winning side) accepted, with why; the suite asserts the
@@ -15,7 +16,8 @@ boolean with no metric are listed in :data:`ROBUST_BOOLEANS` with why they are r
 too thin for that is not asserted exactly: :data:`PERTURBED` asserts it through its success rate
 over seeded perturbations of the grasp pose.
 
-Measured 2026-12-17 on "AMD EPYC" (``grep -m1 'model name' /proc/cpuinfo``; 2 cores), MuJoCo
+Measured 2026-12-17 on "AMD EPYC" (``grep -m1 'model name' /proc/cpuinfo``; 2 cores; the pour
+rows after issue 10's pour about the lip), MuJoCo
 4.0.1, numpy 2.4.6. Per (case, action): the criterion nearest its least margin (relative to
 that margin; every other criterion of the label lies further), as "metric side threshold,
 least margin", then "value (margin)" at fast and at reference. ``*``: too thin, asserted by
@@ -24,7 +26,7 @@ any motion (not simulated); at reference it is simulated and still decided by th
 
     can around its body from the side
       lift   slip_m <= 0.01, 0.002                    9.8e-05 (0.0099)      4.3e-05 (0.00996)
-      pour   poured_fraction >= 0.25, 0.15            0.312 (0.062) *       0.625 (0.375)
+      pour   spilled_fraction <= 0.2, 0.1             0.062 (0.138)         0 (0.2); poured 0.562 *
       clean  bin_inset_m >= 0, 0.005                  0.01 (0.01)           0.01 (0.01)
       serve  target_error_m <= 0.03, 0.01             2.4e-04 (0.0298)      3.0e-05 (0.03)
       push   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
@@ -35,18 +37,18 @@ any motion (not simulated); at reference it is simulated and still decided by th
       clean  bin_inset_m >= 0, 0.005                  0.01 (0.01)           0.01 (0.01)
     mug around its body
       lift   slip_m <= 0.01, 0.002                    5.2e-04 (0.00948)     5.7e-04 (0.00943)
-      pour   poured_fraction >= 0.25, 0.15            1 (0.75)              0.844 (0.594)
+      pour   spilled_fraction <= 0.2, 0.1             0 (0.2)               0 (0.2)
       push   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
       pull   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
     mug by its handle
       lift   slip_m <= 0.01, 0.002                    0.00227 (0.00773)     0.00659 (0.00341)
-      pour   poured_fraction >= 0.25, 0.15            1 (0.75)              1 (0.75)
+      pour   spilled_fraction <= 0.2, 0.1             0 (0.2)               0 (0.2)
     mug from the top across its rim
       lift   slip_m <= 0.01, 0.002                    6.3e-04 (0.00937)     8.7e-04 (0.00913)
       pour   opening_intrusion_m >= 0, 5.0e-04        0.0343 (0.0343)       0.0345 (0.0345)
     glass around its body
       lift   rotation_deg <= 15, 3                    0.067 (14.9)          0.111 (14.9)
-      pour   poured_fraction >= 0.25, 0.15            0.812 (0.562)         0.75 (0.5)
+      pour   spilled_fraction <= 0.2, 0.1             0 (0.2)               0 (0.2)
       clean  bin_inset_m >= 0, 0.005                  0.01 (0.01)           0.01 (0.01)
       push   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
       pull   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
@@ -66,13 +68,13 @@ any motion (not simulated); at reference it is simulated and still decided by th
       pour   opening_intrusion_m >= 0, 5.0e-04        0.0174 (0.0174)       0.0174 (0.0174)
     small cup from the side, pads just above the rim
       lift   slip_m <= 0.01, 0.002                    9.2e-05 (0.00991)     9.2e-05 (0.00991)
-      pour   poured_fraction >= 0.25, 0.15            1 (0.75)              1 (0.75)
+      pour   spilled_fraction <= 0.2, 0.1             0.036 (0.164)         0.036 (0.164)
     can from the side, mouth towards the wrist
       lift   slip_m <= 0.01, 0.002                    9.2e-05 (0.00991)     4.2e-05 (0.00996)
-      pour   poured_fraction >= 0.25, 0.15            0.25 (0) *            0 (-0.25) *, mirrored
+      pour   poured_fraction >= 0.5, 0.15             0.562 (0.062) *       0.719 (0.219) *
     jug by its handle
       lift   closed_width_m >= 0.001, 0.005           0.0158 (0.0148)       0.016 (0.015)
-      pour   poured_fraction >= 0.25, 0.15            0.812 (0.562)         0.938 (0.688)
+      pour   spilled_fraction <= 0.2, 0.1             0 (0.2)               0 (0.2)
       clean  bin_inset_m >= 0, 0.005                  0.0131 (0.0131)       0.01 (0.01)
     mug pinched at its rim, a finger in the mouth
       lift   closed_width_m >= 0.001, 0.005           0.0143 (0.0133)       0.0145 (0.0135)
@@ -246,9 +248,12 @@ LIFT_GATE = (
 INTRUSION_MM = 0.0005
 # Particles go in or out one by one, in an order chaos decides: under 1 mm / 1 deg
 # perturbations of the can's side grasp the poured fraction spreads with a standard
-# deviation of 0.09 (fast) and 0.07 (reference), so 0.15, about two of them, is the least.
+# deviation of 0.07 (fast: 0.56 to 0.88) and 0.05 (reference: 0.50 to 0.69), so 0.15, two
+# particles of 16, is the least; the spilled fraction spreads over 0 to 0.125 (fast).
 FRACTION = Criterion("poured_fraction", "actions.pour_min_fraction", ABOVE, 0.15,
-                     "2 standard deviations of the chaotic spread (0.07-0.09)")
+                     "2 standard deviations of the chaotic spread (0.05-0.07)")
+SPILL = Criterion("spilled_fraction", "actions.pour_max_spilled_fraction", BELOW, 0.1,
+                  "0 to 0.125 spilled under perturbation: 0.1 below the 0.2 keeps clear of it")
 SLIDE = (
     Criterion("gripper_table_contacts", 0, BELOW, 0,
               "a count that tolerates none: 0 is as far as it goes (see ROBUST_BOOLEANS)"),
@@ -271,6 +276,7 @@ CRITERIA: dict[tuple[str, str], tuple[Criterion, ...]] = {
         Criterion("opening_intrusion_m", 0.0, BELOW, INTRUSION_MM,
                   "0.5 mm: geometry, moved between machines only by the lift's slip"),
         FRACTION,
+        SPILL,
     ),
     ("pour", "blocked_opening"): (
         Criterion("opening_intrusion_m", 0.0, ABOVE, INTRUSION_MM,
@@ -319,25 +325,27 @@ ROBUST_BOOLEANS = {
 # (case, action) -> {fidelity: least valid of PERTURBATIONS perturbed grasps}: labels too
 # thin to assert exactly at that fidelity, asserted by their success rate instead
 # (test_thin_labels_by_their_success_rate_under_perturbation). Measured here (AMD EPYC,
-# 2026-12-17), valid of the 8 the test draws / of the first 16 of the same seed:
+# 2026-12-17, the pour about the lip), valid of the 8 the test draws / of the first 16 of the
+# same seed:
 #
-# - the can's side grasp, mouth away from the wrist, at fast (0.312 poured: one particle of 16
-#   over the 0.25): 8 of 8 / 16 of 16, poured 0.25 to 0.625 (mean 0.44, s.d. 0.09); at
-#   reference (0.625, asserted exactly) 16 of 16, 0.44 to 0.69 (mean 0.59, s.d. 0.07).
-#   Asserted: at least 6 of 8.
+# - the can's side grasp, mouth away from the wrist, at reference (0.562 poured, 0.062 over
+#   the 0.5): 8 of 8 / 16 of 16, poured 0.50 to 0.69 (mean 0.59), spilled 0 to 0.09; at fast
+#   (0.812, asserted exactly) 16 of 16, 0.56 to 0.88. Asserted: at least 7 of 8, a rate of
+#   0.8 or more, as a person expects of a can held from the side.
 # - the can's side grasp, mouth towards the wrist: a coin flip at either fidelity. Fast 4 of 8
-#   / 7 of 16, reference 3 of 8 / 8 of 16; a valid pour lands right at the threshold (4 or 5
-#   of 16 particles, 8 to 12 of 32), an invalid one misses in both senses (0 poured, mirrored).
-#   The exact label is one machine's draw (ok on the Xeon, missed_target here, at reference).
-#   Asserted: at least 1 of 8 (with p = 15/32, 8 misses in a row come 6 times in 1000), and
-#   never a reason other than ok or missed_target: the can stays held and the mouth clear.
+#   / 6 of 16, reference 6 of 8 / 8 of 16; the misses pour 0.25 to 0.44 and spill nothing:
+#   frictionless particles stay on the can's flat lid once the trailing mouth comes round
+#   (tipping to 210 deg, the lid sloped towards the mouth, poured less: 3 of 8). A real
+#   liquid would run out; this is the contents model's limit, not the grasp's. Asserted: at
+#   least 2 of 8, and never a reason other than ok, missed_target or spilled: the can stays
+#   held and the mouth clear.
 PERTURBED: dict[tuple[str, str], dict[str, int]] = {
-    ("can around its body from the side", "pour"): {"fast": 6},
-    ("can from the side, mouth towards the wrist", "pour"): {"fast": 1, "reference": 1},
+    ("can around its body from the side", "pour"): {"reference": 7},
+    ("can from the side, mouth towards the wrist", "pour"): {"fast": 2, "reference": 2},
 }
 # The reasons a perturbed pour may give: dropped and blocked_opening are decided with margin
 # for these grasps (held throughout, the pads 36 mm off the mouth's cylinder).
-PERTURBED_REASONS = {"pour": {"ok", "missed_target"}}
+PERTURBED_REASONS = {"pour": {"ok", "missed_target", "spilled"}}
 PERTURBATIONS = 8
 PERTURBATION_SEED = 9
 POSITION_SIGMA_M = 0.001  # per axis, object frame
@@ -474,7 +482,7 @@ def test_a_failed_lift_that_still_holds_rolls_the_actions_out_with_its_slip():
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "case", ["can around its body from the side", "mug by its handle", "glass around its body"]
+    "case", ["mug around its body", "mug by its handle", "glass around its body"]
 )
 def test_labels_do_not_change_when_the_particle_count_doubles(case):
     """At reference fidelity, where every particle of the count is simulated."""
