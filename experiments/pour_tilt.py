@@ -3,8 +3,9 @@
     python experiments/pour_tilt.py
 
 A person empties a mug at about 120 to 135 degrees. This labels ``pour`` for the antipodal
-grasps of the fidelity fixture's containers at tilts of 120, 135, 150 and 180 degrees (each
-grasp lifted once, every tilt rolled out from the same lifted snapshot) and writes to the
+grasps of the fidelity fixture's containers at tilts of 120, 135, 150 and 180 degrees (the
+default tilt profile scaled to end there; each grasp lifted once, every tilt rolled out from
+the same lifted snapshot) and writes to the
 section "Pour: 180 degrees or shallower" of ``docs/labels.md`` how the labels change.
 """
 
@@ -32,6 +33,12 @@ HEADING = "## Pour: 180 degrees or shallower"
 TILTS = (120.0, 135.0, 150.0, 180.0)
 
 
+def _to(tilt: float) -> tuple[tuple[float, float], ...]:
+    """The default tilt profile, its tilts scaled to end at ``tilt`` (its times kept)."""
+    end = DEFAULT.actions.pour_tilt_deg
+    return tuple((t, angle * tilt / end) for t, angle in DEFAULT.actions.pour_profile)
+
+
 def main() -> None:
     grasps = json.loads(FIXTURE.read_text())["grasps"]
     labels: dict[float, list[str]] = {tilt: [] for tilt in TILTS}
@@ -50,7 +57,7 @@ def main() -> None:
             cases.append(name)
             for tilt in TILTS:
                 world.config = dataclasses.replace(
-                    DEFAULT, actions=dataclasses.replace(DEFAULT.actions, pour_tilt_deg=tilt)
+                    DEFAULT, actions=dataclasses.replace(DEFAULT.actions, pour_profile=_to(tilt))
                 )
                 result = ACTIONS["pour"](world, lift)
                 labels[tilt].append(result.verdict.reason)
