@@ -1,6 +1,6 @@
 """A label census: what the physics says about sampled grasps on every built-in object.
 
-    python experiments/label_census.py [--grasps 24] [--workers 2] [--seed 0]
+    python experiments/label_census.py [--grasps 24] [--workers 2] [--seed 0] [--perturb K]
 
 Samples ``--grasps`` antipodal grasps of every built-in object, labels each for lift and the
 five actions (default fidelity), and writes to ``docs/labels.md`` a table of valid fractions
@@ -8,11 +8,17 @@ per object and action, the reasons behind the invalid labels, and the run time. 
 read against what a person expects (``EXPECTATIONS``): every family a parallel gripper can
 hold has valid grasps for clean, push and pull; every cup, mug, glass, jug, bottle and can has
 valid pour grasps; plates never pour. The document explains every miss (``EXPLAINED``).
+
+``--perturb K`` labels each grasp also in up to K perturbed worlds (adaptive, as ``generate
+--perturb``) and writes the section "Census under perturbation" instead: per object and action
+the nominal and the robust valid fraction, and per action how the success rates spread (how
+many grasps are borderline).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import multiprocessing
 import time
 from collections import Counter, defaultdict
@@ -28,11 +34,14 @@ from graspsim.sampling import sample_grasps
 from graspsim.scene.hand_world import TrialWorld
 from graspsim.sim.actions import LABELS as ACTIONS
 from graspsim.sim.label import label_in_world
+from graspsim.sim.perturb import robust_labels
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "labels.md"
 TITLE = "# Labels a person would sign"
 HEADING = "## Census"
+ROBUST_HEADING = "## Census under perturbation"
+RATE_BINS = ("rate 0", "(0, 0.5)", "[0.5, 0.8)", "[0.8, 1)", "rate 1")
 POURING_FAMILIES = {"cup", "mug", "glass", "jug", "bottle", "can"}
 
 # Why a family misses an expectation: what physics showed when the grasps were watched.
@@ -59,24 +68,99 @@ EXPLAINED: dict[tuple[str, str], str] = {
 }
 
 
-def census_object(job: tuple[str, int, int]) -> dict:
-    """Sample and label one object's grasps: counts of (action, reason)."""
-    name, count, seed = job
+def census_object(job: tuple[str, int, int, int]) -> dict:
+    """Sample and label one object's grasps: counts of (action, reason); with ``perturb`` K > 0
+    also each grasp's robust rate and verdict per action."""
+    name, count, seed, perturb = job
     record = get_object(name)
     world = TrialWorld.build(record, DEFAULT)
     grasps = sample_grasps(record, count, seed=seed, world=world)
+    perturbation = dataclasses.replace(DEFAULT.perturbation, trials=perturb, seed=seed)
     start = time.process_time()
     reasons: dict[str, Counter] = defaultdict(Counter)
+    rates: dict[str, list[float]] = defaultdict(list)
+    robust_valid: Counter = Counter()
     for pose in grasps.poses:
-        for action, verdict in label_in_world(world, pose, ACTIONS).verdicts().items():
+        labels = label_in_world(world, pose, ACTIONS)
+        for action, verdict in labels.verdicts().items():
             reasons[action][verdict.reason] += 1
+        if perturb:
+            tally = robust_labels(world, pose, ACTIONS, perturbation, nominal=labels)
+            for action in ACTIONS:
+                rate = tally.rate(action)
+                if rate.trials:  # every label is rolled out in world 0 at least
+                    rates[action].append(rate.rate)
+                robust_valid[action] += rate.valid
     return {
         "name": name,
         "family": record.family,
         "grasps": len(grasps),
         "reasons": {a: dict(c) for a, c in reasons.items()},
+        "rates": dict(rates),
+        "robust_valid": dict(robust_valid),
         "seconds": time.process_time() - start,
     }
+
+
+def render_robust(rows: list[dict], args: argparse.Namespace, wall_s: float) -> str:
+    """The section of a ``--perturb`` census: nominal / robust valid fractions, rate spread."""
+    rows = sorted(rows, key=lambda r: (r["family"], r["name"]))
+    p = DEFAULT.perturbation
+    lines = [
+        ROBUST_HEADING,
+        "",
+        f"`python experiments/label_census.py --grasps {args.grasps} --workers {args.workers} "
+        f"--seed {args.seed} --perturb {args.perturb}`: {args.grasps} antipodal grasps of each "
+        f"of the {len(rows)} built-in objects, each labelled at its pose (nominal) and in up to "
+        f"{args.perturb} perturbed worlds (pose sigma {1000 * p.translation_sigma_m:.0f} mm and "
+        f"{p.rotation_sigma_deg:.0f} deg, friction, mass, finger force and the contents' "
+        "placement drawn as `generate --perturb` draws them; adaptive: an action stops once its "
+        f"robust verdict is decided), in {wall_s / 60:.1f} min of wall time on the 2-core "
+        f"development machine. A cell is nominal / robust valid fraction (robust: success rate "
+        f">= {p.valid_threshold}).",
+        "",
+        "| object | family | grasps | " + " | ".join(ACTIONS) + " |",
+        "|---|---|---|" + "---|" * len(ACTIONS),
+    ]
+    spread: dict[str, Counter] = defaultdict(Counter)
+    for row in rows:
+        cells = []
+        for action in ACTIONS:
+            if not row["grasps"]:
+                cells.append("–")
+                continue
+            nominal = row["reasons"].get(action, {}).get("ok", 0) / row["grasps"]
+            robust = row["robust_valid"].get(action, 0) / row["grasps"]
+            cells.append(f"{nominal:.2f} / {robust:.2f}")
+            for rate in row["rates"].get(action, []):
+                spread[action][_bin(rate)] += 1
+        lines.append(f"| {row['name']} | {row['family']} | {row['grasps']} | " + " | ".join(cells))
+    labels = list(RATE_BINS)
+    lines += [
+        "",
+        "How the success rates spread: grasps per action and rate (all objects); the middle "
+        "columns are the borderline grasps a single rollout labels by chance.",
+        "",
+        "| action | " + " | ".join(labels) + " |",
+        "|---|" + "---|" * len(labels),
+    ]
+    for action in ACTIONS:
+        lines.append(
+            f"| {action} | " + " | ".join(str(spread[action][b]) for b in RATE_BINS) + " |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _bin(rate: float) -> str:
+    """The rate's column of RATE_BINS: exactly 0 or 1, else split at a coin flip and at the
+    robust threshold (0.8)."""
+    if rate <= 0.0:
+        return "rate 0"
+    if rate >= 1.0:
+        return "rate 1"
+    if rate < 0.5:
+        return "(0, 0.5)"
+    return "[0.5, 0.8)" if rate < 0.8 else "[0.8, 1)"
 
 
 def expectations(family: str, action: str) -> bool | None:
@@ -162,9 +246,11 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--objects", default=None, help="comma list (default: every built-in)")
+    parser.add_argument("--perturb", type=int, default=0, metavar="K",
+                        help="also K perturbed worlds a grasp: the robust section")  # fmt: skip
     args = parser.parse_args()
     names = args.objects.split(",") if args.objects else [s.name for s in BUILTIN_OBJECTS]
-    jobs = [(name, args.grasps, args.seed) for name in names]
+    jobs = [(name, args.grasps, args.seed, args.perturb) for name in names]
     start = time.perf_counter()
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(args.workers, mp_context=context) as pool:
@@ -172,11 +258,13 @@ def main() -> None:
         for row in pool.map(census_object, jobs):
             rows.append(row)
             print(f"{row['name']}: {row['grasps']} grasps, {row['seconds']:.0f} s", flush=True)
-    text = render(rows, args, time.perf_counter() - start)
+    wall_s = time.perf_counter() - start
+    heading = ROBUST_HEADING if args.perturb else HEADING
+    text = (render_robust if args.perturb else render)(rows, args, wall_s)
     if args.objects:
         print(text)
     else:
-        write_section(DOC, HEADING, text, title=TITLE)
+        write_section(DOC, heading, text, title=TITLE)
         print(f"wrote {DOC}")
 
 
