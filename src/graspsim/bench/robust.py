@@ -25,8 +25,9 @@ a perturbed world, the settling of its start; times are process (CPU) times.
 - counts: ``robust_grasps``, ``robust_labels_compared`` (grasps x 6), ``robust_k``,
   ``robust_min_trials``.
 
-The full run: 4 grasps on each of the three objects (72 labels compared); the quick run
-(``quick=True``): 1 grasp of the coke can (6 labels), the same figures measured the same way.
+The full run: 4 grasps on each of the three objects, all six labels (72 labels compared); the
+quick run (``quick=True``): 1 grasp of the coke can, lift, clean and push (3 labels), the same
+figures measured the same way.
 """
 
 from __future__ import annotations
@@ -48,6 +49,9 @@ from graspsim.sim.perturb import RobustTally, robust_labels
 K = 8
 FULL_GRASPS = 4  # per object
 QUICK_GRASPS = 1
+# The quick run's labels: lift and the two cheapest rollouts (rigid, no particles), so that the
+# all-K reference (8 worlds) fits the README's main job.
+QUICK_LABELS = ("lift", "clean", "push")
 
 
 def _verdicts(tally: RobustTally) -> dict[str, bool]:
@@ -67,12 +71,13 @@ def run(
     report: Report | None = None,
     config: Config = DEFAULT,
     worlds: int = K,
-    labels: tuple[str, ...] = LABELS,
+    labels: tuple[str, ...] | None = None,
 ) -> dict[str, Any]:
     """The figures (module docstring). ``object_name`` may be a comma list (None: the full or
     the quick run's objects); :data:`FULL_GRASPS` or :data:`QUICK_GRASPS` grasps per object,
     at most ``trials`` (the bench's lift trials, which cap them as they cap the labelled grasps);
-    ``worlds``: K; ``seed`` seeds the grasps and is S; ``labels``: lift and the actions."""
+    ``worlds``: K; ``seed`` seeds the grasps and is S; ``labels``: lift and the actions (None:
+    all six, :data:`QUICK_LABELS` in the quick run)."""
     names = (
         tuple(object_name.split(","))
         if object_name
@@ -80,6 +85,7 @@ def run(
     )
     per_object = QUICK_GRASPS if quick else FULL_GRASPS
     per_object = per_object if trials is None else min(per_object, trials)
+    labels = labels or (QUICK_LABELS if quick else LABELS)
     report = report or (lambda done, total, what: None)
     base = dataclasses.replace(config.perturbation, trials=worlds, seed=seed)
     settings = {
