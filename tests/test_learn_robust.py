@@ -202,7 +202,8 @@ def test_label_verify_perturb_prints_robust_rates(robust_model, capfd):
     assert main([*base, "--perturb", "2", "--perturb-seed", "1"]) == 0
     text = capfd.readouterr().out
     assert f"robust {robust['successes']}/{robust['trials']} = " in text
-    assert "robustly valid (rate >= 0.8 over 2 perturbed worlds)" in text
+    worlds = "up to 2" if summary["adaptive"] else "2"
+    assert f"robustly valid (rate >= 0.8 over {worlds} perturbed worlds)" in text
 
 
 @pytest.mark.slow

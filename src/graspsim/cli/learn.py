@@ -156,8 +156,9 @@ def cmd_label(args: argparse.Namespace) -> int:
         if "robust" in v:
             r = v["robust"]
             mean = "–" if r["mean_rate"] is None else f"{r['mean_rate']:.2f}"
+            worlds = f"up to {r['trials']}" if r["adaptive"] else str(r["trials"])
             print(
-                f"robustly valid (rate >= {r['valid_threshold']:g} over {r['trials']} perturbed "
+                f"robustly valid (rate >= {r['valid_threshold']:g} over {worlds} perturbed "
                 f"worlds): {r['robust_valid']} of {v['checked']}, mean rate {mean}"
             )
     return 0

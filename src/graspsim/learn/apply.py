@@ -149,6 +149,8 @@ def _verify(
         rates = [r["rate"] for r in robust]
         verified["robust"] = {
             "trials": perturbation.trials,
+            # Adaptive K stops a pick's worlds once its verdict is decided: up to ``trials``.
+            "adaptive": bool(getattr(perturbation, "adaptive", False)),
             "seed": perturbation.seed,
             "valid_threshold": perturbation.valid_threshold,
             "robust_valid": int(sum(r["valid"] for r in robust)),
