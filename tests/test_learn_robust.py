@@ -158,7 +158,10 @@ def test_train_and_evaluate_targets_on_the_command_line(
     _refused(capfd, ["train", str(bare), "--out", str(tmp_path / "m"), "--target", "robust"],
              "generate --perturb")  # fmt: skip
     assert not (tmp_path / "m").exists()
-    _refused(capfd, ["evaluate", str(folder), str(bare)], "generate --perturb")
+    _refused(capfd, ["evaluate", str(folder), str(bare)], "--target nominal")
+    capfd.readouterr()
+    assert main(["evaluate", str(folder), str(bare), "--target", "nominal", "--json"]) == 0
+    assert json.loads(capfd.readouterr().out)["target"] == "nominal"
 
     # Robust labels made the opposite of the nominal ones: which one is scored is visible.
     flipped = tmp_path / "flipped.h5"

@@ -66,13 +66,21 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
+    from graspsim.errors import InputError
     from graspsim.learn.evaluate import plot_accuracy, plot_confusions
     from graspsim.learn.persist import check_rows, load_model
 
     model = load_model(Path(args.model))
     target = args.target or model.target  # a model is scored against the label it learnt
     with stderr_console().status(f"reading {args.data} and computing features"):
-        table = _table(args.data, target)
+        try:
+            table = _table(args.data, target)
+        except InputError as exc:
+            if args.target is None and target == "robust" and "--perturb" in str(exc):
+                raise InputError(
+                    f"{exc}; or score it against nominal labels: --target nominal"
+                ) from None
+            raise
     rows, not_trained = check_rows(model, table.rows)
     if not_trained:
         sys.stderr.write(
