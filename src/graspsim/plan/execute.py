@@ -6,8 +6,15 @@ the action's feasibility, OMPL RRTConnect); a candidate the arm cannot carry out
 (``unreachable``, ``arm_collision``, ``no_path``) or that physics does not confirm (a sampled
 grasp whose floating-gripper label is invalid) is passed over for the next, and the first one
 that passes is executed (:mod:`graspsim.plan.rollout`) and judged like the floating gripper's
-rollouts. The result is an :class:`ExecuteReport` (``to_dict``: the JSON of ``graspsim execute
---json``: ``success``, ``reason``, ``grasp``, ``attempts``, ``ik_time_s``, ``planning_time_s``,
+rollouts. An action with variants (pour) is verified in the very motion the arm will carry
+out: the floating gripper rolls out each of the arm's feasible variants, as slow as the arm
+will, until one is valid, and that one goes first (:func:`_confirmed_variant`); the JSON's
+``pour_variant`` names the variant carried out (``turned_mirrored@+90``: that variant of
+:mod:`graspsim.sim.actions.pour`, turned 90 degrees about the glass's axis,
+:mod:`graspsim.plan.glass_side`), ``action_variants`` the ones the arm could follow.
+
+The result is an :class:`ExecuteReport` (``to_dict``: the JSON of ``graspsim execute --json``:
+``success``, ``reason``, ``grasp``, ``attempts``, ``ik_time_s``, ``planning_time_s``,
 ``path_length_rad`` and the details).
 """
 

@@ -20,8 +20,12 @@ For one grasp (pose7, object frame) and one action, :meth:`ArmPlanner.plan`
    no torso or arm link may touch anything on the way. Where the arm
    cannot keep up, the schedule is slowed down by 2, then 3
    (:func:`~graspsim.plan.retime.stretch`: the same path, slower); the first speed that passes
-   is kept. For ``pour``, each of its variants (two tilt axes, two senses each) is checked; the
-   feasible ones are kept, in that order;
+   is kept; a ``pour`` is always carried out at the slowest (``unhurried``). For ``pour``, each
+   of its variants (two tilt axes, two senses each) from each side of the glass (the same pour
+   turned about the glass's axis, :mod:`graspsim.plan.glass_side`), 16 in all, is checked in
+   the floating gripper's order (those that tip furthest with the hand out of the stream
+   first), until ``max_action_variants`` are found the arm can follow; they are kept in that
+   order (the executor puts first the one the floating gripper confirms);
 5. plans the transit from the ready pose to the pre-grasp with RRTConnect
    (:mod:`graspsim.plan.rrt`) and times it within the velocity limits
    (:mod:`graspsim.plan.trajectory`).
@@ -97,6 +101,10 @@ class PlannerSettings:
     check_stride: int = 4  # the action's feasibility check follows every 4th tick
     lift_stride: int = 5  # approach and lift solved every 5th tick, interpolated between
     slow_factors: tuple[int, ...] = (1, 2, 3)  # the action's speeds tried, fastest first
+    # Actions the arm carries out at the slowest of those speeds, whatever it could follow: a
+    # can's contents drain off its lid with time (measured over seeds 0-9: the arm's pours at
+    # 1x ended missed_target 4 of 5, at 3x ok 8 of 8), as a person pours a can slowly.
+    unhurried: tuple[str, ...] = ("pour",)
     recent_seeds: int = 3  # IK seeds kept from the grasps planned before
     # The approach and lift near the table: checked every 0.002 rad, arm links kept 2 mm off
     # (a link a metre out moves 2 mm between checks), slow enough for the servos to hold it.
@@ -270,7 +278,10 @@ class ArmPlanner:
             if not self._followable(stretch(plan, factors[-1]), lift, q_lifted):
                 continue
             for factor in factors:
-                if factor == factors[-1] or self._followable(stretch(plan, factor), lift, q_lifted):
+                if action in self.settings.unhurried or factor == factors[-1]:
+                    feasible.append(ActionVariant(planner, factors[-1], name))
+                    break
+                if self._followable(stretch(plan, factor), lift, q_lifted):
                     feasible.append(ActionVariant(planner, factor, name))
                     break
         return feasible
