@@ -19,6 +19,7 @@ a perturbed world, the settling of its start; times are process (CPU) times.
 - ``robust_full_k_agreement``: the share of (grasp, label) robust verdicts on which adaptive K
   and all K agree (target >= 0.98); ``robust_disagreements`` lists the others;
 - ``robust_retest_agreement``: adaptive verdicts under seeds S and S + 1 (target >= 0.97);
+  ``robust_retest_disagreements`` lists the others;
 - ``nominal_retest_agreement``: the nominal verdict against perturbed world 0's alone (of the
   all-K run), what a single real execution would confirm;
 - ``robust_nominal_agreement``: the nominal verdict against the all-K robust one;
@@ -98,6 +99,7 @@ def run(
     compared = agree_full = agree_retest = agree_world0 = agree_nominal = 0
     rolled = all_k = grasps_done = 0
     disagreements: list[str] = []
+    retest_disagreements: list[str] = []
     total, done = len(names) * per_object * 4, 0
     for number, name in enumerate(names, start=1):
         record = get_object(name)
@@ -130,11 +132,14 @@ def run(
                 rate = tallies["adaptive"].rate(label)
                 rolled += rate.trials
                 all_k += rate.trials == worlds
+                whole, other = tallies["full"].rate(label), tallies["retest"].rate(label)
+                where = f"{name} grasp {index} {label}: adaptive {rate.successes}/{rate.trials}"
                 if adaptive[label] != full[label]:
-                    whole = tallies["full"].rate(label)
-                    disagreements.append(
-                        f"{name} grasp {index} {label}: adaptive {rate.successes}/{rate.trials}, "
-                        f"all K {whole.successes}/{whole.trials}"
+                    disagreements.append(f"{where}, all K {whole.successes}/{whole.trials}")
+                if adaptive[label] != retest[label]:
+                    retest_disagreements.append(
+                        f"{where}, seed {seed + 1} {other.successes}/{other.trials}"
+                        f" (all K {whole.successes}/{whole.trials})"
                     )
             grasps_done += 1
         done = number * per_object * 4  # a sampler may have found fewer grasps
@@ -157,5 +162,6 @@ def run(
         "nominal_retest_agreement": _share(agree_world0, compared),
         "robust_nominal_agreement": _share(agree_nominal, compared),
         "robust_disagreements": disagreements,
+        "robust_retest_disagreements": retest_disagreements,
         "robust_steps": steps,
     }

@@ -268,6 +268,10 @@ class StoppingRule:
        near the threshold risk it (``graspsim bench --section robust`` measures how
        many: ``robust_full_k_agreement``); a perturbed world that disagrees with the others
        rules agreement out for good and rule 1 alone goes on: borderline actions get all K.
+       Measured on 96 labels (docs/benchmarks.md, *Robust labels: adaptive K*): cost 2.19
+       nominal labels' steps against 3.16 with two perturbed worlds and no nominal vote, the
+       same 93 of 96 verdicts as all K (the three others at the threshold, which only rule 1
+       alone, at 7.5x, gets right).
 
     Either way the decided verdict is the rate's over the perturbed worlds rolled out: rule 1's
     valid has ``s / n >= s / K >= need / K >= threshold``, its invalid
