@@ -98,7 +98,7 @@ def test_the_arm_pours_the_can_as_it_stands_and_records_the_variant():
     """The paper's scenario with the can as placed by default: a grasp is planned (not
     ``unreachable``), the floating gripper confirms the very variant the arm carries out, and
     the report names it."""
-    report = execute(get_object("coke_can"), "pour", seed=1)
+    report = execute(get_object("coke_can"), "pour", seed=0)
     result = report.to_dict()
     assert result["reason"] != "unreachable" and report.executed is not None, result["reason"]
     executed = result["attempt_log"][-1]

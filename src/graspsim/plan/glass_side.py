@@ -5,10 +5,11 @@ one side, the tilt axis along world x, so the object hangs beside the glass on i
 side. The glass is round and the table flat, so the same pour turned about the glass's vertical
 axis by a quarter turn (or two, or three) is as good a pour: the lip over the same spot relative
 to the glass, the object tipping about the same horizontal axis relative to it, the stream
-falling into it; only the way there and the arm's posture differ. From where the arm stands a
-person would often pour that way: the object between them and the glass, the stream away from
-them (a quarter turn), where tipping it on the glass's left or right would need the wrist
-twisted past its limits.
+falling into it; only the way there and the arm's posture differ. A person pours from wherever
+their arm is comfortable: the object on the near or the far side of the glass as well as on
+its left or right, whichever keeps the wrist within its range (from the TIAGo's spot at the
+table's -x side, the can as placed by default is poured most often held beyond the glass, the
+stream towards the robot: ``turned_mirrored@+90``, the arm's planner finds).
 
 :func:`turned_about_glass` turns a pour's plan by ``quarter`` quarter turns (counter-clockwise
 seen from above), from the object's lifted state:
@@ -39,7 +40,7 @@ from graspsim.sim.actions.pour import plan_pour
 from graspsim.sim.results import LiftResult
 from graspsim.sim.schedule import Schedule
 
-QUARTERS = (0, -1, 1, 2)  # the turns tried, in this order: none, then the object nearer the arm
+QUARTERS = (0, -1, 1, 2)  # the turns tried among equals: none, a quarter either way, a half
 
 
 def turn_degrees(quarter: int) -> int:
