@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from graspsim.cli import main
@@ -121,7 +122,29 @@ def test_trial_perturb_reports_robust_rates_beside_the_nominal_label(capsys):
         (["--perturb", "65"], "--perturb-max"),
         (["--perturb", "2", "--perturb-max", "1"], "--perturb-max"),
         (["--perturb", "2", "--perturb-seed", "-1"], "--perturb-seed"),
+        (["--perturb-full"], "needs --perturb"),
     ],
 )
 def test_bad_perturbation_counts_are_refused(capfd, flags, match):
     _refused(capfd, ["trial", "coke_can", "--pose", *SIDE, *flags], match)
+
+
+@pytest.mark.slow
+def test_perturb_full_films_every_world_one_after_another_captioned(tmp_path, capsys):
+    """``--perturb K --perturb-full --video``: the nominal lift and all K perturbed ones, each
+    world's frames captioned with its outcome (the text box darkens the top-left corner)."""
+    import imageio.v2 as imageio
+
+    nominal, robust = tmp_path / "nominal.mp4", tmp_path / "robust.mp4"
+    assert main(["trial", "coke_can", "--pose", *SIDE, "--video", str(nominal)]) == 0
+    capsys.readouterr()
+    argv = ["trial", "coke_can", "--pose", *SIDE, "--perturb", "2", "--perturb-full"]
+    assert main([*argv, "--video", str(robust), "--json"]) == 0
+    lift = json.loads(capsys.readouterr().out)["results"]["lift"]
+    assert lift["robust"]["trials"] == 2  # not adaptive: every world rolled out
+    one = [frame for frame in imageio.get_reader(nominal)]
+    three = [frame for frame in imageio.get_reader(robust)]
+    assert 2.5 * len(one) < len(three) < 3.5 * len(one)
+    corner = np.mean([frame[8:22, 10:120].mean() for frame in three])
+    plain = np.mean([frame[8:22, 10:120].mean() for frame in one])
+    assert corner < plain - 30

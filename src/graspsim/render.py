@@ -151,6 +151,7 @@ class VideoRecorder:
         self.period = max(1, round(1.0 / (fps * tick_s)))
         self.fps = 1.0 / (self.period * tick_s)
         self.frames: list[np.ndarray] = []
+        self.captions: list[tuple[int, str]] = []  # (first frame, text) to stamp on the video
         self._ticks = 0
 
     def _renderer_for(self, model: mujoco.MjModel) -> mujoco.Renderer:
@@ -173,8 +174,34 @@ class VideoRecorder:
             self.capture(data, model)
         self._ticks += 1
 
+    def caption(self, first_frame: int, text: str) -> None:
+        """Stamp ``text`` on the frames from ``first_frame`` on (until the next caption's)."""
+        self.captions.append((first_frame, text))
+
+    def _captioned(self) -> list[np.ndarray]:
+        if not self.captions:
+            return self.frames
+        from PIL import Image, ImageDraw, ImageFont
+
+        font = ImageFont.load_default(size=max(14, self.size[0] // 24))
+        starts = sorted(self.captions)
+        frames = []
+        for index, frame in enumerate(self.frames):
+            text = next((t for first, t in reversed(starts) if first <= index), None)
+            if text is None:
+                frames.append(frame)
+                continue
+            image = Image.fromarray(frame)
+            draw = ImageDraw.Draw(image)
+            box = draw.textbbox((10, 8), text, font=font)
+            draw.rectangle((box[0] - 5, box[1] - 4, box[2] + 5, box[3] + 4), fill=(0, 0, 0))
+            draw.text((10, 8), text, fill=(255, 255, 255), font=font)
+            frames.append(np.asarray(image))
+        return frames
+
     def write(self, path: str | Path) -> Path:
-        """Write the frames to ``path`` (H.264, yuv420p so that every player opens it)."""
+        """Write the frames, captions stamped, to ``path`` (H.264, yuv420p so that every
+        player opens it)."""
         import imageio.v2 as imageio
 
         path = Path(path)
@@ -186,7 +213,7 @@ class VideoRecorder:
             macro_block_size=8,
         )  # fmt: skip
         with writer:
-            for frame in self.frames:
+            for frame in self._captioned():
                 writer.append_data(frame)
         tmp.replace(path)
         return path

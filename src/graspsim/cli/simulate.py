@@ -40,9 +40,10 @@ def cmd_grasps_sample(args: argparse.Namespace) -> int:
 PERTURB_MAX = 64
 
 
-def perturbation_config(trials: int | None, seed: int, most: int):
+def perturbation_config(trials: int | None, seed: int, most: int, full: bool = False):
     """The default :class:`~graspsim.config.Config` with ``trials`` perturbed worlds of ``seed``
-    (``None``: none); a count below 1 or above ``most`` is refused."""
+    (``None``: none; ``full``: every action in all of them, not adaptive); a count below 1 or
+    above ``most`` is refused."""
     from dataclasses import replace
 
     from graspsim.config import DEFAULT
@@ -59,7 +60,8 @@ def perturbation_config(trials: int | None, seed: int, most: int):
         )
     if seed < 0:
         raise InputError(f"--perturb-seed must be >= 0, got {seed}")
-    return replace(DEFAULT, perturbation=replace(DEFAULT.perturbation, trials=trials, seed=seed))
+    perturbation = replace(DEFAULT.perturbation, trials=trials, seed=seed, adaptive=not full)
+    return replace(DEFAULT, perturbation=perturbation)
 
 
 def robust_text(robust: dict) -> str:
@@ -73,9 +75,14 @@ def robust_text(robust: dict) -> str:
 
 
 def cmd_trial(args: argparse.Namespace) -> int:
+    from graspsim.errors import InputError
     from graspsim.sim.label import label_grasp
 
-    config = perturbation_config(args.perturb, args.perturb_seed, args.perturb_max)
+    if args.perturb_full and args.perturb is None:
+        raise InputError("--perturb-full needs --perturb K")
+    config = perturbation_config(
+        args.perturb, args.perturb_seed, args.perturb_max, args.perturb_full
+    )
     result = label_grasp(args.object, args.pose, args.action, video=args.video, config=config)
     if args.json:
         print_json(result)
@@ -136,6 +143,11 @@ def register(commands: argparse._SubParsersAction) -> None:
     trial.add_argument(
         "--perturb-max", type=positive_int, default=PERTURB_MAX, metavar="N",
         help=f"refuse --perturb above N (default {PERTURB_MAX})",
+    )  # fmt: skip
+    trial.add_argument(
+        "--perturb-full", action="store_true",
+        help="every action in all K worlds (default: each stops once its robust verdict is "
+        "decided); with --video, films them all, a borderline grasp's picture",
     )  # fmt: skip
     trial.add_argument("--json", action="store_true")
     trial.set_defaults(run=cmd_trial)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -22,6 +22,9 @@ from graspsim.scene.hand_world import TrialWorld, object_to_world
 from graspsim.sim.actions import ACTIONS, parse_actions
 from graspsim.sim.results import ActionResult, LabelResult, Verdict
 from graspsim.sim.trial import run_lift
+
+if TYPE_CHECKING:  # perturb labels through this module: imported where it is called
+    from graspsim.sim.perturb import Perturbation, RobustTally
 
 
 def check_grasp(record: ObjectRecord, pose: np.ndarray, gripper: GripperSpec) -> np.ndarray:
@@ -69,11 +72,7 @@ def label_in_world(
     """
     if video is None:
         return _label(world, pose, actions, on_tick, lift_criteria)
-    from graspsim.render import VideoRecorder
-
-    camera = video_camera(world, object_to_world(world, pose), actions)
-    tick_s = world.config.trial.control_period_steps * world.model.opt.timestep
-    recorder = VideoRecorder(world.model, tick_s, camera)
+    recorder = _recorder(world, pose, actions)
 
     def film(w: TrialWorld) -> None:
         recorder.on_tick(w.data, w.model)
@@ -90,6 +89,61 @@ def label_in_world(
     finally:
         recorder.close()
     return results
+
+
+def _recorder(world: TrialWorld, pose: np.ndarray, actions: Sequence[str]):
+    """The video recorder of a grasp's rollouts, at the view of :func:`video_camera`."""
+    from graspsim.render import VideoRecorder
+
+    camera = video_camera(world, object_to_world(world, pose), actions)
+    tick_s = world.config.trial.control_period_steps * world.model.opt.timestep
+    return VideoRecorder(world.model, tick_s, camera)
+
+
+def _outcomes(labels: LabelResult) -> str:
+    """``lift ok, pour missed_target (5/16 in the glass)``: a caption of one world's labels."""
+    parts = []
+    for name, verdict in labels.verdicts().items():
+        metrics = labels.actions[name].metrics if name in labels.actions else None
+        poured = getattr(metrics, "particles_poured", None)
+        of = getattr(metrics, "particles", None)
+        counted = f" ({poured}/{of} in the glass)" if poured is not None else ""
+        parts.append(f"{name} {verdict.reason}{counted}")
+    return ", ".join(parts)
+
+
+def filmed_robust_labels(
+    world: TrialWorld, pose: np.ndarray, actions: Sequence[str], video: str | Path
+) -> tuple[LabelResult, RobustTally]:
+    """The nominal labels and the perturbed worlds' tally of one checked grasp, every rollout
+    filmed one after another into ``video``, each captioned with its world and outcomes (the
+    picture of a borderline grasp: ``trial --perturb K --video``)."""
+    from graspsim.sim.perturb import robust_labels
+
+    recorder = _recorder(world, pose, actions)
+
+    def film(w: TrialWorld) -> None:
+        recorder.on_tick(w.data, w.model)
+
+    first = 0
+
+    def caption(perturbation: Perturbation, result: LabelResult) -> None:
+        nonlocal first
+        recorder.caption(first, f"perturbed world {perturbation.index}: {_outcomes(result)}")
+        first = len(recorder.frames)
+
+    try:
+        labels = _label(world, pose, actions, film, None)
+        recorder.caption(0, f"nominal: {_outcomes(labels)}")
+        first = len(recorder.frames)
+        tally = robust_labels(
+            world, pose, actions, world.config.perturbation, nominal=labels, on_tick=film,
+            on_world=caption,
+        )  # fmt: skip
+        recorder.write(video)
+    finally:
+        recorder.close()
+    return labels, tally
 
 
 def _label(
@@ -139,12 +193,17 @@ def label_grasp(
     wanted = parse_actions(actions)
     pose = check_grasp(record, np.asarray(pose, dtype=float), gripper)
     world = world or TrialWorld.build(record, config, gripper=gripper)
-    labels = label_in_world(world, pose, wanted, video=video)
-    results = labels.to_dict()
-    if world.config.perturbation.trials > 0:
-        from graspsim.sim.perturb import robust_labels
+    tally: RobustTally | None = None
+    if world.config.perturbation.trials > 0 and video is not None:
+        labels, tally = filmed_robust_labels(world, pose, wanted, video)
+    else:
+        labels = label_in_world(world, pose, wanted, video=video)
+        if world.config.perturbation.trials > 0:
+            from graspsim.sim.perturb import robust_labels
 
-        tally = robust_labels(world, pose, wanted, world.config.perturbation, nominal=labels)
+            tally = robust_labels(world, pose, wanted, world.config.perturbation, nominal=labels)
+    results = labels.to_dict()
+    if tally is not None:
         for name, rate in tally.rates().items():
             results[name]["robust"] = rate.to_dict()
     return {

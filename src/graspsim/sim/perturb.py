@@ -52,7 +52,7 @@ from __future__ import annotations
 import contextlib
 import math
 from collections import Counter
-from collections.abc import Collection, Iterator, Sequence
+from collections.abc import Callable, Collection, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -219,10 +219,12 @@ def perturbed_labels(
     actions: Sequence[str],
     config: PerturbationConfig,
     indices: Sequence[int] | None = None,
+    on_tick: Callable[[TrialWorld], None] | None = None,
 ) -> Iterator[tuple[Perturbation, LabelResult]]:
     """The labels of ``pose_object`` (pose7, object frame) in perturbed worlds ``indices``
     (default ``range(config.trials)``), one world at a time. The world is restored before each
-    result is yielded, so a caller may stop early (adaptive K) and leave it nominal."""
+    result is yielded, so a caller may stop early (adaptive K) and leave it nominal.
+    ``on_tick``: called after every control tick of every rollout (to film them)."""
     from graspsim.sim.label import label_in_world
 
     criteria = executed_criteria(world.config.lift, config)
@@ -230,7 +232,7 @@ def perturbed_labels(
         p = draw(config, k)
         with perturbed(world, p):
             result = label_in_world(
-                world, p.executed_pose(pose_object), actions, lift_criteria=criteria
+                world, p.executed_pose(pose_object), actions, on_tick, lift_criteria=criteria
             )
         yield p, result
 
@@ -446,6 +448,8 @@ def robust_labels(
     actions: Sequence[str],
     config: PerturbationConfig,
     nominal: LabelResult | None = None,
+    on_tick: Callable[[TrialWorld], None] | None = None,
+    on_world: Callable[[Perturbation, LabelResult], None] | None = None,
 ) -> RobustTally:
     """``pose_object`` labelled in up to ``config.trials`` perturbed worlds, tallied: world k is
     rolled out for the labels (``lift`` and ``actions``) :class:`StoppingRule` has not decided
@@ -453,7 +457,9 @@ def robust_labels(
     agreement), and the worlds stop once every label is decided (all K without
     ``config.adaptive``). The lift of world k is simulated whenever any label is open (every
     action starts from it) but is counted for ``lift`` only while ``lift`` is open, so that each
-    label's record ends where the rule decided it."""
+    label's record ends where the rule decided it. ``on_tick`` is called after every control
+    tick of every rollout, ``on_world`` with each world's perturbation and labels (to film and
+    caption them)."""
     rule = StoppingRule.of(config)
     tally = RobustTally(config.valid_threshold, config.trials)
     labels = ["lift", *(a for a in actions if a != "lift")]
@@ -464,8 +470,11 @@ def robust_labels(
         if not open_:
             break
         rollouts = [a for a in open_ if a != "lift"]
-        for perturbation, result in perturbed_labels(world, pose_object, rollouts, config, [k]):
+        worlds = perturbed_labels(world, pose_object, rollouts, config, [k], on_tick)
+        for perturbation, result in worlds:
             tally.add(perturbation, result, open_, settling + result.simulated_steps)
+            if on_world is not None:
+                on_world(perturbation, result)
     return tally
 
 
