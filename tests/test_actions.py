@@ -469,6 +469,16 @@ def test_thin_labels_by_their_success_rate_under_perturbation(case, action, fide
 
 
 @pytest.mark.slow
+def test_the_top_grasp_of_the_can_never_pours_under_perturbation():
+    """Fingers across the lid: a pour rate of 0 of 8. Measured (AMD EPYC, 2026-12-17, fast):
+    all 16 of the seed's first 16 blocked_opening, the deepest gripper point 0.48 to 1.2 mm in
+    the mouth's cylinder; a grasp shifted out of it would be poured and judged by physics."""
+    name, pose, _ = SANITY["can from the top, fingers across the lid"]
+    entries = [_results(name, p, ["pour"])["pour"] for p in _perturbed(pose)]
+    assert not any(entry["valid"] for entry in entries), [e["reason"] for e in entries]
+
+
+@pytest.mark.slow
 def test_a_failed_lift_that_still_holds_rolls_the_actions_out_with_its_slip():
     """``lift`` stays strict; the actions are gated by *held* and carry the lift's slip."""
     name, pose, _ = SANITY["bowl pinched at its rim"]
