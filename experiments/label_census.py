@@ -138,8 +138,10 @@ def render_robust(rows: list[dict], args: argparse.Namespace, wall_s: float) -> 
     labels = list(RATE_BINS)
     lines += [
         "",
-        "How the success rates spread: grasps per action and rate (all objects); the middle "
-        "columns are the borderline grasps a single rollout labels by chance.",
+        "How the success rates spread: grasps per action and rate (all objects). Under "
+        "adaptive K a grasp whose first perturbed world agrees with its nominal label stops "
+        "there (rate 0 or 1 of one or two worlds), so the middle columns count the grasps "
+        "rolled out further: the borderline ones, which a single rollout labels by chance.",
         "",
         "| action | " + " | ".join(labels) + " |",
         "|---|" + "---|" * len(labels),
