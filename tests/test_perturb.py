@@ -302,7 +302,7 @@ def test_agreement_errs_as_often_as_the_docstring_says(p, with_nominal, without)
     assert max(x / 80 * (1 - x / 80) ** 7 for x in range(81)) == pytest.approx(0.049, abs=5e-4)
 
 
-def _scripted(world, pose, actions, config, indices):
+def _scripted(world, pose, actions, config, indices, on_tick=None):
     """perturbed_labels of a made-up grasp: lift holds in every world, clean fails from world 1
     on, push succeeds in even worlds; records which actions each world was asked for."""
     (k,) = indices
