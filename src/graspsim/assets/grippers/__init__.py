@@ -1,13 +1,14 @@
 """Parallel grippers: a :class:`GripperSpec` per hand, the floating mount of grasp trials, and
-their figures measured in simulation. ``GRIPPERS`` names the built-in hands; TIAGo's PAL
-gripper is the default.
+their figures measured in simulation. ``GRIPPERS`` names the built-in hands: TIAGo's PAL
+gripper (the default) and the Franka hand.
 """
 
+from graspsim.assets.grippers.panda import PANDA
 from graspsim.assets.grippers.spec import PREFIX, GripperSpec
 from graspsim.assets.grippers.tiago import TIAGO
 from graspsim.errors import InputError
 
-GRIPPERS: dict[str, GripperSpec] = {spec.name: spec for spec in (TIAGO,)}
+GRIPPERS: dict[str, GripperSpec] = {spec.name: spec for spec in (TIAGO, PANDA)}
 DEFAULT_GRIPPER = TIAGO
 
 
@@ -18,4 +19,4 @@ def get_gripper(name: str) -> GripperSpec:
     return GRIPPERS[name]
 
 
-__all__ = ["DEFAULT_GRIPPER", "GRIPPERS", "PREFIX", "TIAGO", "GripperSpec", "get_gripper"]
+__all__ = ["DEFAULT_GRIPPER", "GRIPPERS", "PANDA", "PREFIX", "TIAGO", "GripperSpec", "get_gripper"]

@@ -12,7 +12,11 @@ Frames the MJCF must follow (the README's conventions):
   approach (palm out along the fingers), +x the closing direction (left pad to right pad),
   y = z x x;
 - each pad is a box whose x axis is the closing axis; finger ctrl ``open_ctrl`` opens the hand,
-  ``closed_ctrl`` closes it.
+  ``closed_ctrl`` closes it;
+- the finger actuators (one per finger, or one driving both through a coupling, as the Franka
+  hand and the Robotiq 2F-85 do) all take the same ctrl, in the units of the finger joints:
+  ``open_ctrl`` is also the finger joints' position when open (a trial writes it into their
+  ``qpos``), so any other joint of a linkage must sit at its open position at ``qpos0``.
 """
 
 from __future__ import annotations
@@ -36,15 +40,15 @@ class GripperSpec:
 
     name: str
     mjcf_path: Path
-    finger_joints: tuple[str, str]  # (left, right)
-    finger_actuators: tuple[str, str]  # (left, right), position servos
+    finger_joints: tuple[str, str]  # (left, right): the joints that ``open_ctrl`` positions
+    finger_actuators: tuple[str, ...]  # (left, right), or one coupled servo; all take one ctrl
     pads: tuple[str, str]  # (left, right) box geoms
     grasp_site: str
     mount_site: str
     open_ctrl: float  # finger ctrl, fully open
     closed_ctrl: float  # finger ctrl, fully closed
-    max_opening_m: float  # gap between the pads' inner faces, fully open
-    finger_force_n: float  # each finger's squeeze at its effort limit
+    max_opening_m: float  # gap between the pads' inner faces, fully open (as measured)
+    finger_force_n: float  # each pad's squeeze at the effort limit, on a 10 mm part (measured)
     pad_size_m: tuple[float, float, float]  # full box sizes: across, width, along the approach
     palm_behind_grasp_m: float  # the palm collider's centre behind the grasp origin (-approach)
 
