@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
-from graspsim.cli.common import add_command, positive_int, print_figures
+from graspsim.cli.common import add_command, positive_int, print_figures, print_json
+
+if TYPE_CHECKING:
+    from graspsim.assets.grippers import GripperSpec
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -22,11 +26,37 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _gripper_listing(spec: GripperSpec, default: bool) -> dict:
+    """A built-in hand's spec figures (what sampling, simulation and features read)."""
+    return {
+        "name": spec.name,
+        "default": default,
+        "max_opening_m": spec.max_opening_m,
+        "finger_force_n": spec.finger_force_n,
+        "pad_size_m": list(spec.pad_size_m),
+        "palm_behind_grasp_m": spec.palm_behind_grasp_m,
+    }
+
+
 def cmd_gripper(args: argparse.Namespace) -> int:
-    from graspsim.assets.grippers import DEFAULT_GRIPPER
+    from graspsim.assets.grippers import DEFAULT_GRIPPER, GRIPPERS, get_gripper
     from graspsim.assets.grippers.measure import measure_gripper
 
-    print_figures(measure_gripper(DEFAULT_GRIPPER), args.json)
+    if args.list:
+        hands = [_gripper_listing(s, s is DEFAULT_GRIPPER) for s in GRIPPERS.values()]
+        if args.json:
+            print_json(hands)
+            return 0
+        for hand in hands:
+            size = " x ".join(f"{1000 * v:g}" for v in hand["pad_size_m"])
+            print(
+                f"{hand['name']}{' (default)' if hand['default'] else ''}: "
+                f"opens {1000 * hand['max_opening_m']:.1f} mm, "
+                f"{hand['finger_force_n']:g} N a pad, pads {size} mm"
+            )
+        return 0
+    spec = DEFAULT_GRIPPER if args.gripper is None else get_gripper(args.gripper)
+    print_figures(measure_gripper(spec), args.json)
     return 0
 
 
@@ -58,8 +88,17 @@ def register(commands: argparse._SubParsersAction) -> None:
     bench.set_defaults(run=cmd_bench)
 
     gripper = add_command(
-        commands, "gripper", "the gripper's figures, measured in simulation",
-        "graspsim gripper --json",
+        commands, "gripper", "a gripper's figures, measured in simulation",
+        "graspsim gripper --gripper robotiq_2f85 --json   |   graspsim gripper --list",
+    )  # fmt: skip
+    which = gripper.add_mutually_exclusive_group()
+    which.add_argument(
+        "--gripper", default=None, metavar="NAME",
+        help="the built-in hand to measure (default: tiago); see --list",
+    )  # fmt: skip
+    which.add_argument(
+        "--list", action="store_true",
+        help="name the built-in hands, with their spec figures (no simulation)",
     )  # fmt: skip
     gripper.add_argument("--json", action="store_true")
     gripper.set_defaults(run=cmd_gripper)

@@ -113,7 +113,11 @@ def _settle(model: mujoco.MjModel, data: mujoco.MjData, seconds: float) -> None:
 def _measuring_mjcf(
     spec: GripperSpec, block_width_m: float, physics: PhysicsConfig
 ) -> mjcf.RootElement:
-    """The fixed hand with a rigid block, fixed to the world, centred between the pads."""
+    """The fixed hand with a rigid block, fixed to the world, centred between the pads.
+
+    The block is 40 mm deep and at most 60 mm long along the approach, and no longer than half
+    the pads: a linkage's pads move along the approach as they close, and a longer block would
+    meet the links above them (the 2F-85's inner knuckles) and take part of the squeeze."""
     root = spec.mjcf(physics)
     pos, _ = site_pose(root.find("site", spec.grasp_site))
     root.worldbody.add(
@@ -121,7 +125,7 @@ def _measuring_mjcf(
         name="block",
         type="box",
         pos=pos,
-        size=[block_width_m / 2, 0.02, 0.03],
+        size=[block_width_m / 2, 0.02, min(0.03, spec.pad_size_m[2] / 4)],
         condim=physics.condim,
         friction=list(physics.friction),
         solref=list(physics.solref),
