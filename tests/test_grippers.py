@@ -300,7 +300,7 @@ def test_every_built_in_hand_is_registered() -> None:
 def test_each_hand_measures_as_its_spec_says(hand_measured: tuple[GripperSpec, dict]) -> None:
     """Tolerances: the opening within 1 mm (the pads' soft joint limits and equality
     constraints leave < 0.1 mm); the squeeze within 3 % (the TIAGo's chatters 0.3 % about its
-    limit on a rigid block, the 2F-85's linkage turns its torque limit into 43.2 N); the pads
+    limit on a rigid block, the 2F-85's linkage turns its torque limit into 43.6 N); the pads
     exactly; the finger length within 1 mm."""
     spec, measured = hand_measured
     assert measured["name"] == spec.name
@@ -371,19 +371,20 @@ def test_the_grasp_site_is_midway_between_the_pads(spec: GripperSpec) -> None:
         left, right = pad_centres_in_grasp_frame(model, data, spec)
         np.testing.assert_allclose((left + right)[:2] / 2, 0.0, atol=2e-5)
         assert right[0] > 0 > left[0]  # +x closes from the left pad to the right one
-        limit = 0.007 if spec is ROBOTIQ_2F85 else 1e-6
+        limit = 0.0071 if spec is ROBOTIQ_2F85 else 1e-6
         assert abs(left[2]) < limit and abs(right[2]) < limit
 
 
 # ---------------------------------------------------------------- the 2F-85's four-bar linkage
 
-# The linkage in the base's y-z plane (menagerie's figures, metres): the driver's pivot A, the
+# The linkage in the base's y-z plane (menagerie's pivots, metres): the driver's pivot A, the
 # spring link's B, the outer finger's tip C (the pin) and the spring link's tip D at q = 0,
-# the pad centre P on the follower.
+# the pad centre P on the follower. D is given as menagerie's model and the MJCF give it, not
+# as C + (B - A): the loop solved here shows the parallelogram, it does not assume it.
 _A = np.array([0.0306011, 0.054904])
 _B = np.array([0.0132, 0.0609])
 _C0 = _B + [0.055, 0.0375]
-_D0 = _C0 + [-0.018, 0.0065]
+_D0 = _C0 + [-0.0174011, 0.005996]
 _P0 = _C0 + [-0.0215, 0.03227]
 _BASE_BELOW_FLANGE = 0.0108
 
@@ -440,12 +441,13 @@ def _degrees(u: np.ndarray, v: np.ndarray) -> float:
 
 
 def test_robotiq_pads_stay_parallel(robotiq_sweep: list[dict]) -> None:
-    """Each pad within 2 degrees of the closing axis, the two within 4 degrees of each other
-    (the linkage is nearly a parallelogram: |AB| 18.4 mm, |CD| 19.1 mm)."""
+    """Each pad within 0.2 degrees of the closing axis at every opening, the two within 0.2
+    degrees of each other (a parallelogram keeps them exactly parallel; the soft loop
+    constraints leave a trace)."""
     for pose in robotiq_sweep:
         left, right = pose["x_axes"]
-        assert _degrees(left, right) < 4.0
-        assert _degrees(right, pose["closing"]) < 2.0
+        assert _degrees(left, right) < 0.2
+        assert _degrees(right, pose["closing"]) < 0.2
 
 
 def test_robotiq_pads_move_along_an_arc(robotiq_sweep: list[dict]) -> None:
@@ -456,7 +458,7 @@ def test_robotiq_pads_move_along_an_arc(robotiq_sweep: list[dict]) -> None:
     assert gaps[0] == pytest.approx(ROBOTIQ_2F85.max_opening_m, abs=1e-3)
     assert np.all(np.diff(gaps) < -0.01)
     assert np.all(np.diff(rise) > 0)
-    assert rise[-1] - rise[0] == pytest.approx(0.0133, abs=1e-3)
+    assert rise[-1] - rise[0] == pytest.approx(0.0140, abs=1e-3)
     assert rise[2] - rise[0] > 2 * (rise[-1] - rise[2])  # flattening as the crank turns down
     for pose in robotiq_sweep:  # the two pads rise alike
         assert pose["centres"][0, 2] == pytest.approx(pose["centres"][1, 2], abs=1e-4)
@@ -464,22 +466,24 @@ def test_robotiq_pads_move_along_an_arc(robotiq_sweep: list[dict]) -> None:
 
 def test_robotiq_pads_are_where_the_four_bar_puts_them(robotiq_sweep: list[dict]) -> None:
     """At each driver angle the simulated pad is where the closed loop, solved by hand, puts
-    it (within 0.3 mm: the soft <connect> gives way a little), and tilts as it says."""
+    it (within 0.3 mm: the soft <connect> gives way a little), and the loop keeps the
+    follower untilted: the pivots make a parallelogram."""
     for pose in robotiq_sweep:
         expected, tilt = _four_bar_pad(pose["q"])
         np.testing.assert_allclose(pose["right_flange"][[0, 2]], expected, atol=3e-4)
-        assert abs(tilt) < np.radians(2.0)
+        assert abs(tilt) < 1e-6
 
 
 def test_robotiq_squeeze_follows_the_lever() -> None:
     """The 2.5 N m driver torque over the outer finger's lever, 57.5 mm x cos(its angle from
-    the approach), less 2 % for the pad's tilting as it closes: 42.6 N a pad nearly closed,
-    more as the fingers open (the crank leans further from the approach)."""
+    the approach): 43.5 N a pad nearly closed, more as the fingers open (the crank leans
+    further from the approach: 50.7 N at 70 mm, and a few newtons of friction from the pads'
+    slide along the fixed block)."""
     forces = [
         measure_gripper(ROBOTIQ_2F85, block_width_m=w)["finger_force_n"] for w in (0.01, 0.07)
     ]
-    assert forces[0] == pytest.approx(2.5 / 0.0575, rel=0.03)
-    assert 49.0 < forces[1] < 56.0
+    assert forces[0] == pytest.approx(2.5 / 0.0575, rel=0.01)
+    assert 50.0 < forces[1] < 57.0
 
 
 # ------------------------------------------------------------------------- holding, per hand

@@ -9,9 +9,13 @@
       base, the spring link (inner knuckle) about pivot B;
     - the follower (inner finger, carrying the pad) hinges on the spring link's tip D and is
       pinned to the outer finger's tip C by a <connect> equality;
-    - |AC| = |BD| = 57.5 mm, |AB| = 18.4 mm ~ |CD| = 19.1 mm: nearly a parallelogram, so the pad
-      stays parallel (within 2 degrees of the closing axis) while its centre moves along an
-      arc, 13 mm further out along the approach from fully open to closed.
+    - ABDC is a parallelogram, |AC| = |BD| = 57.5 mm, |AB| = |CD| = 19.0 mm, as Robotiq's URDF
+      has it (its mimic joints turn the inner knuckle by the driver's angle and the inner finger
+      by minus it); so the pad stays parallel to the closing axis while its centre moves along
+      an arc of radius |AC|, 14 mm further out along the approach from fully open to closed,
+      and the pads meet exactly at the driver's 0.8 rad stop. menagerie's follower pivot
+      (0 -0.018 0.0065) lies 0.7 mm off the parallelogram and tilted the pads by up to 1.9
+      degrees; graspsim's is (0 -0.0174011 0.005996), D = C + (B - A).
   The real finger is underactuated (its coupler leaves a spring-loaded stop when the inner
   finger meets an object first and the finger wraps the object); graspsim models the parallel
   pinch only, the coupler at its stop, i.e. fixed to the driver.
@@ -26,9 +30,9 @@
     - pad boxes (half-sizes 0.004 0.011 0.01875: menagerie's two pad boxes as one), their x the
       closing axis;
     - site "grasp" (0 0 -0.14815) = grasp frame: origin midway between the pad centres, at the
-      middle of their arc along the approach (the pads lie 6.7 mm behind it fully open and
-      6.7 mm beyond it closed; in between the offset follows the arc), +z approach (= -z of
-      robotiq_flange),
+      middle of their arc along the approach (the pads lie 7.0 mm behind it fully open and
+      7.0 mm beyond it at 0.71 rad, a 10 mm gap; in between the offset follows the arc), +z
+      approach (= -z of robotiq_flange),
       +x closing direction (left finger to right finger), y = z x x: quat (w x y z) 0 1 0 0.
   Actuator: one position servo "fingers" on tendon "split" (the mean driver angle), ctrl 0 =
   fully open, 0.9 = closed (a target 0.1 rad past the 0.8 rad stop, so that the servo squeezes
@@ -68,7 +72,8 @@
       <!-- menagerie's joint classes (the spring link's spring held its coupler at the stop;
            with the coupler fixed it is left out, its damping kept), plus armature 0.001 on
            the passive links: with their bare inertia (grams) the soft <connect> loops gave
-           way under a held object's load and the pads wandered. -->
+           way under a held object's load and the pads wandered. The follower's pivot makes
+           the linkage a parallelogram (see the header). -->
       <default class="driver">
         <joint range="0 0.8" armature="0.005" damping="0.1" solimplimit="0.95 0.99 0.001"
                solreflimit="0.005 1"/>
@@ -77,7 +82,7 @@
         <joint range="-0.29670597283 0.8" damping="0.00125" armature="0.001"/>
       </default>
       <default class="follower">
-        <joint range="-0.872664 0.872664" pos="0 -0.018 0.0065" armature="0.001"
+        <joint range="-0.872664 0.872664" pos="0 -0.0174011 0.005996" armature="0.001"
                solimplimit="0.95 0.99 0.001"
                solreflimit="0.005 1"/>
       </default>
@@ -88,7 +93,7 @@
     <body name="robotiq_flange" childclass="gripper" gravcomp="1">
       <inertial pos="0 0 -0.0054" mass="0.05" diaginertia="2e-5 2e-5 3e-5"/>
       <site name="mount" size="0.01" rgba="0.2 0.9 0.2 1" group="4"/>
-      <site name="grasp" pos="0 0 -0.14815" quat="0 1 0 0" size="0.006" rgba="0.9 0.2 0.2 1"
+      <site name="grasp" pos="0 0 -0.14847" quat="0 1 0 0" size="0.006" rgba="0.9 0.2 0.2 1"
             group="4"/>
       <!-- The coupling plate between the flange and the base, 75 mm across. -->
       <geom name="coupling" class="collision" type="cylinder" pos="0 0 -0.0054"
