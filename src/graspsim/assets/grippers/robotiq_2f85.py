@@ -31,8 +31,8 @@ Sources and the figures carried over:
   link, (0, -0.0174, 0.0060) from the pin instead of menagerie's (0, -0.018, 0.0065), which
   closes the parallelogram of Robotiq's URDF (its mimic joints turn the inner knuckle by the
   driver's angle and the inner finger by minus it): menagerie's pivot tilts the pads by up to
-  1.9 degrees, and of 16 antipodal grasps of ``mug_classic`` (most across its 4 mm rim) 7
-  slipped on the tilted pads' edges, 4 with parallel pads.
+  1.9 degrees (3.7 between them, nearly closed), so that a thin part such as a mug's rim is
+  pinched on the pads' edges.
 - Robotiq's datasheet: stroke 85 mm, grip force 20 to 235 N (set per grasp). graspsim models
   menagerie's limit, which the linkage turns into a pad force of 2.5 N m over the outer
   finger's lever, 0.0575 m times the cosine of its angle from the approach: 43.6 N a pad
