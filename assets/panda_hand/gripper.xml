@@ -45,10 +45,10 @@
       </default>
       <default class="finger">
         <!-- Damping 350 N s/m: with 70 N a finger closes at most 0.2 m/s (the TIAGo's pace;
-             the real hand's 50 mm/s would not close within a trial's 0.5 s close phase).
+             the real hand's slower pace would not close within a trial's 0.5 s close phase).
              Armature 1 kg (robosuite's figure; the motor and rack reflected to a finger): with
              menagerie's 0.1 the implicit damping makes the squeeze chatter on a rigid part
-             (damping x timestep / inertia must stay well under 1). -->
+             (damping x timestep / inertia must stay under about 1: 0.69 here). -->
         <joint type="slide" range="0 0.04" damping="350" armature="1"/>
       </default>
     </default>
