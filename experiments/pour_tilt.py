@@ -5,8 +5,8 @@
 A person empties a mug at about 120 to 135 degrees. This labels ``pour`` for the antipodal
 grasps of the fidelity fixture's containers at tilts of 120, 135, 150 and 180 degrees (the
 default tilt profile scaled to end there; each grasp lifted once, every tilt rolled out from
-the same lifted snapshot) and writes to the
-section "Pour: 180 degrees or shallower" of ``docs/labels.md`` how the labels change.
+the same lifted snapshot), and at 180 degrees without the shake at full tilt, and writes to
+the section "Pour: 180 degrees or shallower" of ``docs/labels.md`` how the labels change.
 """
 
 from __future__ import annotations
@@ -30,7 +30,12 @@ ROOT = Path(__file__).resolve().parents[1]
 FIXTURE = ROOT / "tests" / "data" / "fidelity_grasps.json"
 DOC = ROOT / "docs" / "labels.md"
 HEADING = "## Pour: 180 degrees or shallower"
-TILTS = (120.0, 135.0, 150.0, 180.0)
+# (row name, the profile's last tilt, shaken at full tilt)
+SETTINGS = (
+    ("120", 120.0, True), ("135", 135.0, True), ("150", 150.0, True), ("180", 180.0, True),
+    ("180 without the shake", 180.0, False),
+)  # fmt: skip
+NO_SHAKE = SETTINGS[-1][0]
 
 
 def _to(tilt: float) -> tuple[tuple[float, float], ...]:
@@ -41,8 +46,8 @@ def _to(tilt: float) -> tuple[tuple[float, float], ...]:
 
 def main() -> None:
     grasps = json.loads(FIXTURE.read_text())["grasps"]
-    labels: dict[float, list[str]] = {tilt: [] for tilt in TILTS}
-    poured: dict[float, list[float]] = {tilt: [] for tilt in TILTS}
+    labels: dict[str, list[str]] = {row: [] for row, _, _ in SETTINGS}
+    poured: dict[str, list[float]] = {row: [] for row, _, _ in SETTINGS}
     cases = []
     start = time.perf_counter()
     for name, by_sampler in grasps.items():
@@ -55,42 +60,52 @@ def main() -> None:
             if not lift.held:
                 continue
             cases.append(name)
-            for tilt in TILTS:
-                world.config = dataclasses.replace(
-                    DEFAULT, actions=dataclasses.replace(DEFAULT.actions, pour_profile=_to(tilt))
+            for row, tilt, shaken in SETTINGS:
+                actions = dataclasses.replace(
+                    DEFAULT.actions,
+                    pour_profile=_to(tilt),
+                    pour_shakes=DEFAULT.actions.pour_shakes if shaken else 0,
                 )
+                world.config = dataclasses.replace(DEFAULT, actions=actions)
                 result = ACTIONS["pour"](world, lift)
-                labels[tilt].append(result.verdict.reason)
+                labels[row].append(result.verdict.reason)
                 fraction = getattr(result.metrics, "poured_fraction", None)
-                poured[tilt].append(float("nan") if fraction is None else fraction)
+                poured[row].append(float("nan") if fraction is None else fraction)
             world.config = DEFAULT
         print(f"{name}: done", flush=True)
     wall = time.perf_counter() - start
-    reference = labels[180.0]
-    reasons = sorted({r for tilt in TILTS for r in labels[tilt]})
+    reference = labels["180"]
+    reasons = sorted({r for row, _, _ in SETTINGS for r in labels[row]})
     lines = [
         HEADING,
         "",
         f"`python experiments/pour_tilt.py` ({wall / 60:.1f} min): the {len(cases)} antipodal "
         "grasps of the fixture's containers (`tests/data/fidelity_grasps.json`) that hold "
-        "after the lift, each poured from the same lifted snapshot at four tilts.",
+        "after the lift, each poured from the same lifted snapshot at four tilts (shaken at "
+        "full tilt, as every pour is), and at 180 degrees without the shake.",
         "",
         "| tilt | " + " | ".join(reasons) + " | same label as 180 | mean poured fraction |",
         "|---|" + "---|" * (len(reasons) + 2),
     ]
-    for tilt in TILTS:
-        counts = Counter(labels[tilt])
-        same = sum(a == b for a, b in zip(labels[tilt], reference, strict=True))
+    for row, _, _ in SETTINGS:
+        counts = Counter(labels[row])
+        same = sum(a == b for a, b in zip(labels[row], reference, strict=True))
         lines.append(
-            f"| {tilt:.0f} | " + " | ".join(str(counts.get(r, 0)) for r in reasons)
-            + f" | {same} of {len(reference)} | {np.nanmean(poured[tilt]):.2f} |"
+            f"| {row} | " + " | ".join(str(counts.get(r, 0)) for r in reasons)
+            + f" | {same} of {len(reference)} | {np.nanmean(poured[row]):.2f} |"
         )  # fmt: skip
-    changed = Counter(
-        (name, a, b) for name, a, b in zip(cases, labels[135.0], reference, strict=True) if a != b
-    )
-    if changed:
-        lines += ["", "Where 135 and 180 degrees disagree (object: label at 135 -> at 180):", ""]
-        lines += [f"- {name}: {a} -> {b} ({n})" for (name, a, b), n in sorted(changed.items())]
+    for other, title in (
+        ("135", "135 and 180 degrees"),
+        (NO_SHAKE, "the pour without the shake and with it"),
+    ):
+        changed = Counter(
+            (name, a, b)
+            for name, a, b in zip(cases, labels[other], reference, strict=True)
+            if a != b
+        )
+        if changed:
+            lines += ["", f"Where {title} disagree (object: label at {other} -> at 180):", ""]
+            lines += [f"- {name}: {a} -> {b} ({n})" for (name, a, b), n in sorted(changed.items())]
     text = "\n".join(lines) + "\n"
     print(text)
     write_section(DOC, HEADING, text, title="# Labels a person would sign")

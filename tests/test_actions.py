@@ -17,7 +17,7 @@ too thin for that is not asserted exactly: :data:`PERTURBED` asserts it through 
 over seeded perturbations of the grasp pose.
 
 Measured 2026-12-17 on "AMD EPYC" (``grep -m1 'model name' /proc/cpuinfo``; 2 cores; the pour
-rows after issue 10's pour about the lip), MuJoCo
+rows after issue 10's pour about the lip and its shake at full tilt), MuJoCo
 4.0.1, numpy 2.4.6. Per (case, action): the criterion nearest its least margin (relative to
 that margin; every other criterion of the label lies further), as "metric side threshold,
 least margin", then "value (margin)" at fast and at reference. ``*``: too thin, asserted by
@@ -26,7 +26,7 @@ any motion (not simulated); at reference it is simulated and still decided by th
 
     can around its body from the side
       lift   slip_m <= 0.01, 0.002                    9.8e-05 (0.0099)      4.3e-05 (0.00996)
-      pour   spilled_fraction <= 0.2, 0.1             0.062 (0.138)         0 (0.2); poured 0.562 *
+      pour   spilled_fraction <= 0.2, 0.1             0.062 (0.138)         0 (0.2); poured 1.0 *
       clean  bin_inset_m >= 0, 0.005                  0.01 (0.01)           0.01 (0.01)
       serve  target_error_m <= 0.03, 0.01             2.4e-04 (0.0298)      3.0e-05 (0.03)
       push   table_contact_fraction >= 0.9, 0.05      1 (0.1)               1 (0.1)
@@ -71,7 +71,8 @@ any motion (not simulated); at reference it is simulated and still decided by th
       pour   spilled_fraction <= 0.2, 0.1             0.036 (0.164)         0.036 (0.164)
     can from the side, mouth towards the wrist
       lift   slip_m <= 0.01, 0.002                    9.2e-05 (0.00991)     4.2e-05 (0.00996)
-      pour   poured_fraction >= 0.5, 0.15             0.562 (0.062) *       0.719 (0.219) *
+      pour   spilled_fraction <= 0.2, 0.1             0 (0.2) *             0 (0.2) *
+             (poured 0.938 and 0.906: 0.44 and 0.41 clear of the 0.5)
     jug by its handle
       lift   closed_width_m >= 0.001, 0.005           0.0158 (0.0148)       0.016 (0.015)
       pour   spilled_fraction <= 0.2, 0.1             0 (0.2)               0 (0.2)
@@ -325,23 +326,21 @@ ROBUST_BOOLEANS = {
 # (case, action) -> {fidelity: least valid of PERTURBATIONS perturbed grasps}: labels too
 # thin to assert exactly at that fidelity, asserted by their success rate instead
 # (test_thin_labels_by_their_success_rate_under_perturbation). Measured here (AMD EPYC,
-# 2026-12-17, the pour about the lip), valid of the 8 the test draws / of the first 16 of the
-# same seed:
+# 2026-12-17, the pour about the lip with its shake at full tilt), valid of the 8 the test
+# draws:
 #
-# - the can's side grasp, mouth away from the wrist, at reference (0.562 poured, 0.062 over
-#   the 0.5): 8 of 8 / 16 of 16, poured 0.50 to 0.69 (mean 0.59), spilled 0 to 0.09; at fast
-#   (0.812, asserted exactly) 16 of 16, 0.56 to 0.88. Asserted: at least 7 of 8, a rate of
-#   0.8 or more, as a person expects of a can held from the side.
-# - the can's side grasp, mouth towards the wrist: a coin flip at either fidelity. Fast 4 of 8
-#   / 6 of 16, reference 6 of 8 / 8 of 16; the misses pour 0.25 to 0.44 and spill nothing:
-#   frictionless particles stay on the can's flat lid once the trailing mouth comes round
-#   (tipping to 210 deg, the lid sloped towards the mouth, poured less: 3 of 8). A real
-#   liquid would run out; this is the contents model's limit, not the grasp's. Asserted: at
-#   least 2 of 8, and never a reason other than ok, missed_target or spilled: the can stays
-#   held and the mouth clear.
+# - the can's side grasp, mouth away from the wrist, at reference: 8 of 8, poured 0.97 to 1.0,
+#   spilled 0 to 0.03; at fast (0.812, asserted exactly) 8 of 8, 0.81 to 0.88.
+# - the can's side grasp, mouth towards the wrist: 8 of 8 at fast (poured 0.81 to 1.0) and at
+#   reference (0.91 to 1.0). Before the shake it was a coin flip (fast 4 of 8, reference 6 of
+#   8, the misses pouring 0.25 to 0.44): frictionless particles stayed on the can's flat lid
+#   once the trailing mouth came round; the shake lets them fall through the mouth.
+# Asserted: at least 7 of 8, a rate of 0.8 or more, as a person expects of a can held from the
+# side whichever side its mouth is on, and never a reason other than ok, missed_target or
+# spilled: the can stays held and the mouth clear.
 PERTURBED: dict[tuple[str, str], dict[str, int]] = {
     ("can around its body from the side", "pour"): {"reference": 7},
-    ("can from the side, mouth towards the wrist", "pour"): {"fast": 2, "reference": 2},
+    ("can from the side, mouth towards the wrist", "pour"): {"fast": 7, "reference": 7},
 }
 # The reasons a perturbed pour may give: dropped and blocked_opening are decided with margin
 # for these grasps (held throughout, the pads 36 mm off the mouth's cylinder).

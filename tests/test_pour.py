@@ -88,7 +88,9 @@ def test_the_tilt_profile_starts_and_ends_at_rest_and_pours_at_a_steady_rate():
 @pytest.mark.parametrize("variant", range(len(pour.VARIANTS)))
 def test_the_lip_stays_over_the_glass_while_the_object_tips(variant):
     """From the plan's own targets: the lip, carried rigidly by the hand, keeps its place over
-    the glass (a few mm: the hand sags under the load) and stays above the rim."""
+    the glass (a few mm: the hand sags under the load) and stays above the rim; the shake at
+    full tilt moves it along the stream's direction by ``pour_shake_m`` each way, still over
+    the glass."""
     world = TrialWorld.build(get_object("coke_can"), DEFAULT)
     lift = run_lift(world, _pose([0, 0, 0.06], [0, 1, 0], [1, 0, 0]))
     restore_lifted(world, lift)
@@ -103,15 +105,23 @@ def test_the_lip_stays_over_the_glass_while_the_object_tips(variant):
     held = target_pose_world(lift.grasp_world, lift.lifted_mount_target)
     lip_in_hand = np.linalg.solve(held, np.append(lip, 1.0))
     inner_radius, rim_height = pour.target_glass()
-    start, end = plan.marks["tilt"], plan.marks["pause"]
-    assert end - start > 100  # the tipping takes seconds, not a jump
-    for row in plan.schedule.mount[start:end]:
+    start, shake, end = plan.marks["tilt"], plan.marks["shake"], plan.marks["pause"]
+    assert shake - start > 100  # the tipping takes seconds, not a jump
+    reach = DEFAULT.actions.pour_shake_m
+    shaken = []
+    for tick, row in enumerate(plan.schedule.mount[start:end], start):
         lip_now = (target_pose_world(lift.grasp_world, row) @ lip_in_hand)[:3]
-        assert np.linalg.norm(lip_now[:2] - plan.info["lip_xy"]) < 0.005
-        assert np.linalg.norm(lip_now[:2] - TARGET_GLASS_CENTER[:2]) < inner_radius - 0.01
+        offset = np.linalg.norm(lip_now[:2] - plan.info["lip_xy"])
+        if tick < shake:
+            assert offset < 0.005
+            assert np.linalg.norm(lip_now[:2] - TARGET_GLASS_CENTER[:2]) < inner_radius - 0.01
+        else:
+            shaken.append(offset)
+            assert np.linalg.norm(lip_now[:2] - TARGET_GLASS_CENTER[:2]) < inner_radius
         assert (
             lip_now[2] - TABLE_TOP_Z > rim_height + DEFAULT.actions.pour_height_above_rim_m - 0.005
         )
+    assert reach - 0.005 < max(shaken) < reach + 0.005  # it does shake, as far as configured
 
 
 @pytest.mark.slow

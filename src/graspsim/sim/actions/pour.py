@@ -5,7 +5,10 @@ lowest point clears the glass rim; travel, turning about the vertical so that th
 (horizontal, see :func:`tilt_axis`) lies along world x, to the pose where the lip (the point of
 the mouth's rim that goes lowest as the object tips, :func:`lip_point`) hangs over the glass,
 ``pour_lip_from_centre_m`` short of its axis; tip following ``pour_profile`` while the hand moves
-so that the lip stays over that spot; hold ``pour_pause_s``.
+so that the lip stays over that spot; shake out the last of the contents, ``pour_shakes``
+times ``pour_shake_m`` there and back along the stream's direction (frictionless particles
+resting on a can's flat lid beside its mouth stay there at any tilt, where a liquid would run
+out: the shake lets them fall, as a person shakes out a can); hold ``pour_pause_s``.
 
 Tipping about the lip. With ``R(t) = R_x(s t) R_z(yaw)`` (``s`` the sense), ``l`` the lip and
 ``g`` the grasp point in the lifted state, and ``L(t)`` the lip's target, the grasp point goes to
@@ -15,7 +18,8 @@ glass rim wherever it is over the glass (within its outer radius plus that clear
 the table, and the lip itself ``pour_height_above_rim_m`` above the rim (:func:`lip_heights`).
 At small tilts the wall below the lip hangs over the glass and holds the lip higher; the lip
 sinks as the tilt grows, no faster than ``pour_lip_descent_m_per_deg``. So the lip is over the
-glass from before anything can leave the mouth until the end.
+glass from before anything can leave the mouth until the end; at full tilt it is also held
+high enough for the shake's reach on either side.
 
 Variants. A tilt about one axis can go either way, and the axis itself may be the rule's or
 the horizontal one square to it: four :data:`VARIANTS`. Of the two senses, the *planned* one
@@ -259,27 +263,36 @@ def tilt_profile(settings: ActionConfig, tick_s: float) -> np.ndarray:
 
 
 def lip_heights(
-    relative: np.ndarray, turns: list[Rotation], lip_xy: np.ndarray, settings: ActionConfig
+    relative: np.ndarray,
+    turns: list[Rotation],
+    lip_xy: np.ndarray,
+    settings: ActionConfig,
+    shake_xy: np.ndarray | None = None,
 ) -> np.ndarray:
     """The lip's height (world z) at each of ``turns``: the lowest that keeps the held points
     (``relative``: world offsets from the lip in the lifted state) clear of the glass and the
-    table and the lip above the rim (module docstring), then raised where needed so that it
-    never sinks faster than ``pour_lip_descent_m_per_deg`` per degree of the turns' grid."""
+    table and the lip above the rim (module docstring), at the last turn also with the lip moved
+    by ``+-shake_xy``, then raised where needed so that it never sinks faster than
+    ``pour_lip_descent_m_per_deg`` per degree of the turns' grid."""
     inner_radius, rim_height = target_glass()
     outer_radius = get_object(TARGET_GLASS_OBJECT).require_opening().outer_radius_m
     footprint = outer_radius + settings.pour_glass_clearance_m
     rim_z = TABLE_TOP_Z + rim_height
     floor = rim_z + settings.pour_height_above_rim_m
-    heights = np.empty(len(turns))
-    for index, turn in enumerate(turns):
+
+    def height(turn: Rotation, at_xy: np.ndarray) -> float:
         offsets = turn.apply(relative)
-        over = np.linalg.norm(lip_xy + offsets[:, :2] - TARGET_GLASS_CENTER[:2], axis=1)
+        over = np.linalg.norm(at_xy + offsets[:, :2] - TARGET_GLASS_CENTER[:2], axis=1)
         need = TABLE_TOP_Z + settings.pour_glass_clearance_m - offsets[:, 2].min()
         if (over <= footprint).any():
             need = max(
                 need, rim_z + settings.pour_glass_clearance_m - offsets[over <= footprint, 2].min()
             )
-        heights[index] = max(floor, need)
+        return max(floor, need)
+
+    heights = np.array([height(turn, lip_xy) for turn in turns])
+    if shake_xy is not None:
+        heights[-1] = max(heights[-1], *(height(turns[-1], lip_xy + s * shake_xy) for s in (1, -1)))
     # An upper envelope of slope ``descent`` per step: a kink becomes a ramp, never a jump.
     steps = np.arange(len(turns))
     descent = settings.pour_lip_descent_m_per_deg * 180.0 / max(len(turns) - 1, 1)
@@ -355,7 +368,8 @@ def plan_pour(world: HandWorld, lift: LiftResult, variant: int = 0) -> ActionPla
     lip_xy = TARGET_GLASS_CENTER[:2] - settings.pour_lip_from_centre_m * facing[:2]
     grid = np.linspace(0.0, settings.pour_tilt_deg, int(round(settings.pour_tilt_deg)) + 1)
     turns = [turn(t) for t in grid]
-    heights = lip_heights(held_points_world(world) - lip, turns, lip_xy, settings)
+    shake_xy = settings.pour_shake_m * facing[:2] if settings.pour_shakes else None
+    heights = lip_heights(held_points_world(world) - lip, turns, lip_xy, settings, shake_xy)
     plan.info["lip_rise"] = float(heights[0] - heights[-1])
     plan.info["lip_xy"] = lip_xy
     # How far it tips before the hand would be in the stream: what orders the variants.
@@ -392,24 +406,32 @@ def plan_pour(world: HandWorld, lift: LiftResult, variant: int = 0) -> ActionPla
         row[3] += sense * np.radians(tilt_deg)
         rows.append(row)
     schedule.follow(np.array(rows))
+    plan.mark("shake")
+    there = np.zeros(6)
+    there[:2] = settings.pour_shake_m * facing[:2]
+    for _ in range(settings.pour_shakes):
+        schedule.move(there, settings.pour_shake_s)
+        schedule.move(-2 * there, 2 * settings.pour_shake_s)
+        schedule.move(there, settings.pour_shake_s)
     plan.mark("pause")
     schedule.hold(settings.pour_pause_s)
-    plan.decided = _ParticlesSettled(plan.marks["pause"], schedule.tick_s)
+    plan.decided = _ParticlesSettled(plan.marks["shake"], plan.marks["pause"], schedule.tick_s)
     return plan
 
 
 class _ParticlesSettled:
-    """Decided, once the tilt is over and the object still, when the counts can no longer
-    cross a threshold. A particle is *in* when it lies inside the glass and cannot climb above
-    its rim any more (energy bound ``z + v^2 / 2g < rim``); *spilled* when it is outside both
-    the object and the glass and either under that bound outside the glass's footprint or at
-    rest; *staying* when it is at rest inside the object. The rest may still go anywhere.
+    """Decided, once the tilt is over, when the counts can no longer cross a threshold. A
+    particle is *in* when it lies inside the glass and cannot climb above its rim any more
+    (energy bound ``z + v^2 / 2g < rim``); *spilled* when it is outside both the object and the
+    glass and either under that bound outside the glass's footprint or at rest; *staying* when
+    it is at rest inside the object once the shake is over (while it lasts, one at rest may
+    still be shaken out). The rest may still go anywhere.
     Valid for sure when enough are in and even all the rest spilling would stay within the
     spill bound; invalid for sure when too many spilled, or too few are in even if all the rest
     got in."""
 
-    def __init__(self, from_tick: int, tick_s: float) -> None:
-        self.from_tick, self.tick_s = from_tick, tick_s
+    def __init__(self, from_tick: int, still_from_tick: int, tick_s: float) -> None:
+        self.from_tick, self.still_from_tick, self.tick_s = from_tick, still_from_tick, tick_s
         self.previous: np.ndarray | None = None
 
     def __call__(self, world: HandWorld, trace: Trace, tick: int) -> bool:
@@ -430,7 +452,7 @@ class _ParticlesSettled:
         in_object = world.particles_in_object()
         inside = int((trapped & in_glass).sum())
         spilled = int((~in_object & ~in_glass & (trapped | at_rest)).sum())
-        staying = int((in_object & at_rest).sum())
+        staying = int((in_object & at_rest).sum()) if tick >= self.still_from_tick else 0
         undecided = n - inside - spilled - staying
         need_in = np.ceil(settings.pour_min_fraction * n - 1e-9)
         most_spilled = np.floor(settings.pour_max_spilled_fraction * n + 1e-9)
