@@ -64,7 +64,9 @@ class SamplerConfig:
     width_clearance_m: float = 0.005
     min_width_m: float = 0.002
     approaches_per_pair: int = 8
-    depth_margin_m: float = 0.010  # contacts reach out along the pads to this short of their ends
+    # Contacts reach out along the pads to this short of their ends (at most half the pads'
+    # half-length: sampling.antipodal.contact_depth_range).
+    depth_margin_m: float = 0.010
     approach_distance_m: float = 0.10  # the last approach segment checked for collisions
     approach_checks: int = 5
     uniform_margin_m: float = 0.03

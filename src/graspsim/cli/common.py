@@ -72,3 +72,50 @@ def checked(parse: Callable[[str], float], accept: Callable[[float], bool], rule
 positive_float = checked(float, lambda v: 0 < v < math.inf, "a positive number")
 positive_int = checked(int, lambda v: v >= 1, "at least 1")
 finite_float = checked(float, math.isfinite, "finite")
+
+
+GRIPPER_HELP = "the hand: tiago (default), panda, robotiq_2f85 (graspsim gripper --list)"
+
+
+def add_gripper_argument(parser: argparse.ArgumentParser, *, several: bool = False) -> None:
+    """``--gripper NAME`` (``several``: a comma list of names, one file for them all)."""
+    parser.add_argument(
+        "--gripper", action="append", default=None, metavar="NAMES" if several else "NAME",
+        help=GRIPPER_HELP + (
+            "; a comma list (tiago,panda) labels every object for each hand, in one file"
+            if several else ""
+        ),
+    )  # fmt: skip
+
+
+def gripper_names(given: list[str] | None, *, several: bool = False) -> tuple[str, ...] | None:
+    """The hands ``--gripper`` names (None: not given), each known, none twice, none empty;
+    :class:`~graspsim.errors.InputError` otherwise."""
+    from graspsim.assets.grippers import get_gripper
+    from graspsim.errors import InputError
+
+    if given is None:
+        return None
+    if len(given) > 1:
+        hint = ": give one comma list, --gripper tiago,panda" if several else ""
+        raise InputError(f"--gripper given {len(given)} times{hint}")
+    names = [part.strip() for part in given[0].split(",")]
+    if not given[0].strip() or any(not name for name in names):
+        raise InputError(f"--gripper {given[0]!r}: an empty gripper name")
+    if len(names) > 1 and not several:
+        raise InputError(f"--gripper {given[0]!r}: this command takes one hand")
+    for name in names:
+        get_gripper(name)  # unknown gripper ... (choose from ...)
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:
+        raise InputError(f"--gripper names {twice[0]!r} twice")
+    return tuple(names)
+
+
+def gripper_spec(given: list[str] | None):
+    """The one hand of ``--gripper`` as a :class:`~graspsim.assets.grippers.GripperSpec`
+    (the default hand when not given)."""
+    from graspsim.assets.grippers import DEFAULT_GRIPPER, get_gripper
+
+    names = gripper_names(given)
+    return DEFAULT_GRIPPER if names is None else get_gripper(names[0])

@@ -33,12 +33,14 @@ MAX_ROUNDS = 30
 
 @dataclass(frozen=True)
 class GraspSet:
-    """Sampled grasps: ``poses`` (n, 7) in the object frame, ``widths_m`` (n,) (uniform: NaN)."""
+    """Sampled grasps: ``poses`` (n, 7) in the object frame, ``widths_m`` (n,) (uniform: NaN),
+    for the hand ``gripper`` (its name)."""
 
     object_name: str
     sampler: str
     poses: np.ndarray
     widths_m: np.ndarray
+    gripper: str = DEFAULT_GRIPPER.name
 
     def __len__(self) -> int:
         return len(self.poses)
@@ -51,13 +53,14 @@ class GraspSet:
         return {
             "object": self.object_name,
             "sampler": self.sampler,
+            "gripper": self.gripper,
             "grasps": np.round(self.poses, 6).tolist(),
             "width_m": [None if np.isnan(w) else round(float(w), 6) for w in self.widths_m],
         }
 
     def save_npz(self, path) -> None:
         np.savez(path, object=self.object_name, sampler=self.sampler, grasps=self.poses,
-                 width_m=self.widths_m)  # fmt: skip
+                 width_m=self.widths_m, gripper=self.gripper)  # fmt: skip
 
 
 def rng_for(seed: int, object_name: str, *stream: int) -> np.random.Generator:
@@ -110,17 +113,22 @@ def sample_grasps(
         reference = replace(config, fidelity="reference")
         world = TrialWorld.build(record, reference, gripper=gripper, contents=False)
     world = world.collision_world()
+    hand = world.gripper
     generate = SAMPLERS[sampler]
     rng = rng_for(seed, record.name)
     mesh = record.mesh
     object_world = world.start_object_pose_world()
     poses, widths = [], []
     for _ in range(MAX_ROUNDS):
-        candidates, candidate_widths = generate(mesh, 2 * count, rng, config.sampler, world.gripper)
+        candidates, candidate_widths = generate(mesh, 2 * count, rng, config.sampler, hand)
         for pose, width in zip(candidates, candidate_widths, strict=True):
             if collision_free(world, pose, config, object_world):
                 poses.append(pose)
                 widths.append(width)
                 if len(poses) == count:
-                    return GraspSet(record.name, sampler, np.asarray(poses), np.asarray(widths))
-    return GraspSet(record.name, sampler, np.asarray(poses).reshape(-1, 7), np.asarray(widths))
+                    return GraspSet(
+                        record.name, sampler, np.asarray(poses), np.asarray(widths), hand.name
+                    )
+    return GraspSet(
+        record.name, sampler, np.asarray(poses).reshape(-1, 7), np.asarray(widths), hand.name
+    )

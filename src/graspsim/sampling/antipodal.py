@@ -9,10 +9,12 @@
    ``angle(-n1, a) <= atan(mu)`` and ``angle(n2, a) <= atan(mu)``;
 4. the grasp x axis is ``+-a``; approach directions ``z`` are spread evenly (random phase) by
    rotating a vector perpendicular to ``a`` about ``a``;
-5. the origin is ``(p1 + p2) / 2 - d z`` with ``d`` uniform in ``[0, h - depth_margin_m]``,
-   ``h`` the pads' half-length: the contacts lie anywhere from the pad centres out towards the
-   fingertips, so that low parts (a pan's handle) can be pinched near the tips without the long
-   fingers reaching the table.
+5. the origin is ``(p1 + p2) / 2 - d z`` with ``d`` uniform in ``[0, h - m]``, ``h`` the
+   hand's pad half-length and ``m`` the margin short of the tips, ``depth_margin_m`` capped at
+   half of ``h`` (:func:`contact_depth_range`): the contacts lie anywhere from the pad centres
+   out towards the fingertips, so that low parts (a pan's handle) can be pinched near the tips
+   without the long fingers reaching the table. The TIAGo's 110 mm pads take the full 10 mm
+   margin (``d`` up to 45 mm); the Franka hand's 17 mm pads 4.25 mm (``d`` up to 4.25 mm).
 """
 
 from __future__ import annotations
@@ -85,6 +87,14 @@ def spread_approaches(axis: np.ndarray, count: int, rng: np.random.Generator) ->
     return np.cos(angles)[:, None] * first + np.sin(angles)[:, None] * second
 
 
+def contact_depth_range(config: SamplerConfig, gripper: GripperSpec) -> float:
+    """The furthest the contacts sit from the pad centres towards the tips: the pads'
+    half-length less ``depth_margin_m``, the margin capped at half the half-length (a short pad,
+    the Franka hand's 8.5 mm, keeps its outer half clear rather than no room at all)."""
+    half = gripper.pad_half_length_m
+    return half - min(config.depth_margin_m, half / 2)
+
+
 def antipodal_candidates(
     mesh: trimesh.Trimesh,
     count: int,
@@ -96,7 +106,7 @@ def antipodal_candidates(
     their widths."""
     pairs = max(count // config.approaches_per_pair, 1)
     max_width = gripper.max_opening_m - config.width_clearance_m
-    max_depth = gripper.pad_half_length_m - config.depth_margin_m
+    max_depth = contact_depth_range(config, gripper)
     centres, axes, widths = antipodal_pairs(mesh, 4 * pairs, rng, config, max_width)
     poses, pose_widths = [], []
     for centre, axis, width in zip(centres, axes, widths, strict=True):
