@@ -6,7 +6,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from graspsim.cli.common import add_command, positive_int, print_json, stderr_console
+from graspsim.cli.common import (
+    add_command,
+    add_gripper_argument,
+    gripper_spec,
+    positive_int,
+    print_json,
+    stderr_console,
+)
 from graspsim.cli.simulate import PERTURB_MAX
 
 METRIC_COLUMNS = ("accuracy", "balanced_accuracy", "precision", "recall", "f1")
@@ -134,6 +141,7 @@ def cmd_label(args: argparse.Namespace) -> int:
 
     check_action(args.action)
     perturbation = _label_perturbation(args)  # refused before loading or sampling anything
+    gripper = gripper_spec(args.gripper)
     model = load_model(Path(args.model))
     record = get_object(args.object)
     check_applicable(model, record, args.action)
@@ -143,6 +151,7 @@ def cmd_label(args: argparse.Namespace) -> int:
         result = rank_grasps(
             model, record, args.action, n=args.n, top=args.top, seed=args.seed,
             verify=args.verify, on_verified=on_verified, perturbation=perturbation,
+            gripper=gripper,
         )  # fmt: skip
     if args.json:
         print_json(result)
@@ -237,5 +246,6 @@ def register(commands: argparse._SubParsersAction) -> None:
         "--perturb-max", type=positive_int, default=PERTURB_MAX, metavar="N",
         help=f"refuse --perturb above N (default {PERTURB_MAX})",
     )  # fmt: skip
+    add_gripper_argument(label)
     label.add_argument("--json", action="store_true")
     label.set_defaults(run=cmd_label)

@@ -8,7 +8,9 @@ import sys
 from graspsim.cli.common import (
     Parser,
     add_command,
+    add_gripper_argument,
     finite_float,
+    gripper_spec,
     positive_int,
     print_json,
     stderr_console,
@@ -19,9 +21,12 @@ def cmd_grasps_sample(args: argparse.Namespace) -> int:
     from graspsim.assets.objects import get_object
     from graspsim.sampling import sample_grasps
 
+    gripper = gripper_spec(args.gripper)
     record = get_object(args.object)
     with stderr_console().status(f"sampling {args.n} {args.sampler} grasps of {record.name}"):
-        grasps = sample_grasps(record, args.n, seed=args.seed, sampler=args.sampler)
+        grasps = sample_grasps(
+            record, args.n, seed=args.seed, sampler=args.sampler, gripper=gripper
+        )
     if len(grasps) < args.n:
         sys.stderr.write(
             f"warning: only {len(grasps)} of {args.n} collision-free grasps of {record.name}\n"
@@ -83,7 +88,10 @@ def cmd_trial(args: argparse.Namespace) -> int:
     config = perturbation_config(
         args.perturb, args.perturb_seed, args.perturb_max, args.perturb_full
     )
-    result = label_grasp(args.object, args.pose, args.action, video=args.video, config=config)
+    gripper = gripper_spec(args.gripper)
+    result = label_grasp(
+        args.object, args.pose, args.action, video=args.video, config=config, gripper=gripper
+    )
     if args.json:
         print_json(result)
         return 0
@@ -113,6 +121,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     sample.add_argument("--seed", type=int, default=0)
     sample.add_argument("--sampler", choices=["antipodal", "uniform"], default="antipodal")
     sample.add_argument("-o", "--output", default=None, help="write grasps.npz")
+    add_gripper_argument(sample)
     sample.add_argument("--json", action="store_true")
     sample.set_defaults(run=cmd_grasps_sample)
 
@@ -149,5 +158,6 @@ def register(commands: argparse._SubParsersAction) -> None:
         help="every action in all K worlds (default: each stops once its robust verdict is "
         "decided); with --video, films them all, a borderline grasp's picture",
     )  # fmt: skip
+    add_gripper_argument(trial)
     trial.add_argument("--json", action="store_true")
     trial.set_defaults(run=cmd_trial)

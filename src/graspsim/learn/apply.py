@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from graspsim.assets.grippers import DEFAULT_GRIPPER, GripperSpec
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import PerturbationConfig
 from graspsim.errors import InputError
@@ -62,8 +63,11 @@ def rank_grasps(
     on_verified: Callable[[int], None] | None = None,
     world=None,
     perturbation: PerturbationConfig | None = None,
+    gripper: GripperSpec | None = None,
 ) -> dict:
-    """``{"object", "action", "grasps": [{"pose", "score", "votes"}, ...], "verified"}``.
+    """``{"object", "action", "gripper", "grasps": [{"pose", "score", "votes"}, ...],
+    "verified"}``: grasps of ``gripper`` (the default hand; a ``world`` given brings its own),
+    sampled, classified and verified for that hand.
 
     ``perturbation`` (with ``trials`` >= 1; only with ``verify``): also the robust rate of each
     verified pick in those perturbed worlds."""
@@ -74,11 +78,12 @@ def rank_grasps(
         raise InputError("robust rates need --verify and at least one perturbed world")
     check_applicable(model, record, action)
     if world is None:  # one compiled world samples and verifies
-        world = TrialWorld.build(record)
+        world = TrialWorld.build(record, gripper=gripper or DEFAULT_GRIPPER)
+    hand = world.gripper
     grasps = sample_grasps(record, n, seed=seed, sampler="antipodal", world=world)
     if len(grasps) == 0:
         raise InputError(f"no collision-free grasp of {record.name!r} was found")
-    rows = grasp_columns(ObjectShape.from_record(record), grasps.poses)
+    rows = grasp_columns(ObjectShape.from_record(record), grasps.poses, hand)
     rows["object"] = record.name
     rows["family"] = record.family
     needed = [action] + (["lift"] if action != "lift" and "lift" in model.actions else [])
@@ -103,6 +108,7 @@ def rank_grasps(
     result = {
         "object": record.name,
         "action": action,
+        "gripper": hand.name,
         "sampled": len(grasps),
         "feasible": int(len(feasible)),
         "grasps": chosen,

@@ -180,8 +180,9 @@ def label_grasp(
 ) -> dict[str, Any]:
     """Simulate ``pose`` (object frame) on the object and judge it for the asked actions.
 
-    The checked entry point of ``graspsim trial``, and its JSON: ``actions`` is parsed, the
-    pose checked (a grasp wider than the opening is refused), and ``video`` rendered if asked.
+    The checked entry point of ``graspsim trial``, and its JSON (``"gripper"``: the hand's
+    name): ``actions`` is parsed, the pose checked (a grasp wider than ``gripper`` opens is
+    refused; a ``world`` given brings its own hand), and ``video`` rendered if asked.
     With ``config.perturbation.trials`` K > 0, the grasp is also labelled in up to K perturbed
     worlds (:mod:`graspsim.sim.perturb`; each action only until its robust verdict is decided,
     unless ``perturbation.adaptive`` is off) and each action's result (``lift`` too) gains
@@ -191,6 +192,7 @@ def label_grasp(
     """
     record = object_name if isinstance(object_name, ObjectRecord) else get_object(object_name)
     wanted = parse_actions(actions)
+    gripper = world.gripper if world is not None else gripper  # a world given: its hand
     pose = check_grasp(record, np.asarray(pose, dtype=float), gripper)
     world = world or TrialWorld.build(record, config, gripper=gripper)
     tally: RobustTally | None = None
@@ -208,6 +210,7 @@ def label_grasp(
             results[name]["robust"] = rate.to_dict()
     return {
         "object": record.name,
+        "gripper": gripper.name,
         "pose": [round(float(v), 6) for v in pose],
         "results": {"lift": results["lift"], **{n: results[n] for n in wanted if n != "lift"}},
     }
