@@ -77,7 +77,7 @@ finite_float = checked(float, math.isfinite, "finite")
 GRIPPER_HELP = "the hand: tiago (default), panda, robotiq_2f85 (graspsim gripper --list)"
 
 
-def add_gripper_argument(parser: argparse.ArgumentParser, *, several: bool = False) -> None:
+def add_gripper_argument(parser: argparse._ActionsContainer, *, several: bool = False) -> None:
     """``--gripper NAME`` (``several``: a comma list of names, one file for them all)."""
     parser.add_argument(
         "--gripper", action="append", default=None, metavar="NAMES" if several else "NAME",

@@ -5,7 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from graspsim.cli.common import add_command, positive_int, print_json
+from graspsim.cli.common import (
+    add_command,
+    add_gripper_argument,
+    gripper_names,
+    positive_int,
+    print_json,
+)
 
 GENERATE_FLAGS = (
     "objects", "grasps_per_object", "sampler", "uniform_share", "grasps", "actions", "seed",
@@ -21,6 +27,8 @@ def cmd_generate(args: argparse.Namespace) -> int:
     flags["resume"] = True if args.resume else None
     flags["overwrite"] = True if args.overwrite else None
     flags["perturb_full"] = True if args.perturb_full else None
+    hands = gripper_names(args.gripper, several=True)  # given twice: refused here
+    flags["gripper"] = None if hands is None else ",".join(hands)
     settings = settings_from(args.config, flags)
     job = job_from_settings(settings)
     options = run_options_from_settings(settings)
@@ -68,6 +76,15 @@ def cmd_inspect(args: argparse.Namespace) -> int:
         f"{summary['graspsim_version']}, {summary['created_utc']}"
     )
     console.print("samplers: " + ", ".join(f"{s} {n}" for s, n in summary["samplers"].items()))
+    hands = summary["gripper"] if isinstance(summary["gripper"], list) else [summary["gripper"]]
+    console.print(
+        ("grippers: " if len(hands) > 1 else "gripper: ")
+        + "; ".join(
+            f"{h['name']} ({1000 * h['max_opening_m']:.1f} mm, {h['finger_force_n']:.1f} N a pad, "
+            f"{h['n_grasps']} grasps)"
+            for h in hands
+        )
+    )
     actions = list(summary["actions"])
     table = Table(title="valid grasps per object and action")
     for column in ("object", "family", "grasps", *actions):
@@ -80,6 +97,14 @@ def cmd_inspect(args: argparse.Namespace) -> int:
                   *[_share(summary["actions"][a]["n_valid"], summary["n_grasps"])
                     for a in actions], style="bold")  # fmt: skip
     console.print(table)
+    if len(hands) > 1:
+        per_hand = Table(title="valid grasps per gripper and action", min_width=40)
+        for column in ("gripper", "grasps", *actions):
+            per_hand.add_column(column, justify="left" if column == "gripper" else "right")
+        for hand in hands:
+            cells = [_share(hand["n_valid"][a], hand["n_grasps"]) for a in actions]
+            per_hand.add_row(hand["name"], str(hand["n_grasps"]), *cells)
+        console.print(per_hand)
     robust = {a: row["robust"] for a, row in summary["actions"].items() if "robust" in row}
     if robust:
         worlds = max(r["trials"] for r in robust.values())
@@ -172,6 +197,7 @@ def register(commands: argparse._SubParsersAction) -> None:
         help="grasps per work unit (default 4; part of the job's random streams)",
     )
     what.add_argument("--fidelity", choices=["fast", "reference"], help="default fast")
+    add_gripper_argument(what, several=True)
     what.add_argument(
         "--perturb", type=int, metavar="K",
         help="also label every grasp in up to K perturbed worlds (graspsim.config."

@@ -13,7 +13,7 @@ import json
 from collections.abc import Iterator, Mapping
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import h5py
 import numpy as np
@@ -21,8 +21,12 @@ import numpy as np
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import Config
 from graspsim.dataset import schema
+from graspsim.dataset.grippers import StoredGripper
 from graspsim.dataset.objects import StoredObject
 from graspsim.errors import InputError
+
+if TYPE_CHECKING:
+    from graspsim.assets.grippers import GripperSpec
 
 FRAME_COLUMNS = (
     "grasp_index", "x", "y", "z", "qx", "qy", "qz", "qw",
@@ -88,6 +92,8 @@ class Dataset:
             self.config: dict[str, Any] = json.loads(attrs["config"])
             self.actions: list[str] = [str(a) for a in attrs["actions"]]
             self.objects: list[StoredObject] = self._read_objects(f)
+            self.grippers: list[StoredGripper] = self._read_grippers(f)
+            self._stores_hands = schema.GRIPPER_INDEX in f
             self._n = int(f[schema.POSE].shape[0])
         self.metrics: Mapping[str, dict[str, np.ndarray]] = _LazyMetrics(self)
 
@@ -121,6 +127,18 @@ class Dataset:
             raise InputError(f"{where}: damaged graspsim dataset ({exc})") from None
         if len(index) and (index.min() < 0 or index.max() >= n_objects):
             raise InputError(f"{where}: damaged graspsim dataset (object_index out of range)")
+        if (schema.GRIPPER_INDEX in f) != (schema.GRIPPERS in f):
+            raise InputError(f"{where}: damaged graspsim dataset (gripper_index without grippers)")
+        if schema.GRIPPER_INDEX in f:
+            try:
+                hands = f[schema.GRIPPER_INDEX][:]
+                n_hands = f[f"{schema.GRIPPERS}/name"].shape[0]
+            except (KeyError, ValueError, OSError) as exc:
+                raise InputError(f"{where}: damaged graspsim dataset ({exc})") from None
+            if len(hands) != n:
+                raise InputError(f"{where}: {schema.GRIPPER_INDEX} has {len(hands)} rows, not {n}")
+            if len(hands) and (hands.min() < 0 or hands.max() >= n_hands):
+                raise InputError(f"{where}: damaged graspsim dataset (gripper_index out of range)")
 
     def _file(self) -> h5py.File:
         return _h5(self.path)
@@ -146,6 +164,26 @@ class Dataset:
             )
         return objects
 
+    def _read_grippers(self, f: h5py.File) -> list[StoredGripper]:
+        """The hand table; a file made before hands were stored holds TIAGo's alone."""
+        if schema.GRIPPERS not in f:
+            return [StoredGripper.default()]
+        group = f[schema.GRIPPERS]
+        specs = [json.loads(text) for text in group["spec"].asstr()[:]]
+        figures = [json.loads(text) for text in group["figures"].asstr()[:]]
+        hands = []
+        for i, (spec, measured) in enumerate(zip(specs, figures, strict=True)):
+            files: dict[str, bytes] = {}
+            model = group[schema.gripper_model_path(i)]
+
+            def collect(name: str, item: Any, files: dict[str, bytes] = files) -> None:
+                if isinstance(item, h5py.Dataset):
+                    files[name] = item[:].tobytes()
+
+            model.visititems(collect)
+            hands.append(StoredGripper(spec, measured, files))
+        return hands
+
     # ------------------------------------------------------------------ arrays
 
     def __len__(self) -> int:
@@ -167,6 +205,32 @@ class Dataset:
     def object_index(self) -> np.ndarray:
         """(N,) int: index into :attr:`objects`."""
         return self._read(schema.OBJECT_INDEX).astype(np.int64)
+
+    @cached_property
+    def gripper_index(self) -> np.ndarray:
+        """(N,) int: index into :attr:`grippers` (all 0, TIAGo's, in a file made before hands
+        were stored)."""
+        if not self._stores_hands:
+            return np.zeros(len(self), dtype=np.int64)
+        return self._read(schema.GRIPPER_INDEX).astype(np.int64)
+
+    @property
+    def gripper_names(self) -> list[str]:
+        return [g.name for g in self.grippers]
+
+    def gripper(self, key: int | str) -> GripperSpec:
+        """A stored hand (index into :attr:`grippers` or name) as a :class:`GripperSpec`,
+        rebuilt from the file alone (``StoredGripper.materialize``)."""
+        names = self.gripper_names
+        if isinstance(key, str):
+            if key not in names:
+                raise InputError(
+                    f"gripper {key!r} is not in {self.path} (it has {', '.join(names)})"
+                )
+            key = names.index(key)
+        if not 0 <= int(key) < len(self.grippers):
+            raise InputError(f"gripper index {key} out of range (0..{len(self.grippers) - 1})")
+        return self.grippers[int(key)].materialize()
 
     @cached_property
     def width_m(self) -> np.ndarray:
@@ -305,6 +369,20 @@ class Dataset:
             frame_columns += list(ROBUST_FRAME_COLUMNS)
         return pd.DataFrame(columns, columns=frame_columns)
 
+    def _gripper_summary(self) -> dict[str, Any] | list[dict[str, Any]]:
+        """``{"name", figures..., "n_grasps", "n_valid"}`` of the one hand, or a list of them
+        (several): the hand's measured figures and its grasps' counts per action."""
+        hands = []
+        for i, stored in enumerate(self.grippers):
+            rows = self.gripper_index == i
+            hands.append({
+                **stored.figures,
+                "name": stored.name,
+                "n_grasps": int(rows.sum()),
+                "n_valid": {a: int(self.labels[a][rows].sum()) for a in self.actions},
+            })  # fmt: skip
+        return hands[0] if len(hands) == 1 else hands
+
     def summary(self) -> dict[str, Any]:
         """What ``graspsim inspect --json`` prints: counts per object and action, valid
         fractions, reason histograms."""
@@ -320,6 +398,7 @@ class Dataset:
             "n_grasps": n,
             "n_objects": len(self.objects),
             "samplers": {str(s): int(c) for s, c in zip(samplers, sampler_counts, strict=True)},
+            "gripper": self._gripper_summary(),
             "objects": {},
             "actions": {},
         }
@@ -378,6 +457,12 @@ def differences(a: Dataset, b: Dataset) -> list[str]:
         found.append(f"objects: {a.object_names} != {b.object_names}")
     elif [o.content_sha256 for o in a.objects] != [o.content_sha256 for o in b.objects]:
         found.append("objects: the stored records, meshes or hulls differ")
+    if a.gripper_names != b.gripper_names:
+        found.append(f"grippers: {a.gripper_names} != {b.gripper_names}")
+    elif [g.model_sha256 for g in a.grippers] != [g.model_sha256 for g in b.grippers] or [
+        g.spec for g in a.grippers
+    ] != [g.spec for g in b.grippers]:
+        found.append("grippers: the stored specs or models differ")
     if a.actions != b.actions:
         found.append(f"actions: {a.actions} != {b.actions}")
         return found
@@ -390,6 +475,8 @@ def differences(a: Dataset, b: Dataset) -> list[str]:
     for name, path in columns:
         if not np.array_equal(getattr(a, name), getattr(b, name), equal_nan=name == "width_m"):
             found.append(path)
+    if not np.array_equal(a.gripper_index, b.gripper_index):
+        found.append(schema.GRIPPER_INDEX)
     for action in a.actions:
         if not np.array_equal(a.labels[action], b.labels[action]):
             found.append(schema.label_path(action))

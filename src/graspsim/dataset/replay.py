@@ -1,8 +1,9 @@
 """Replay: re-simulate one stored grasp from the dataset file alone and compare its label.
 
 The object is rebuilt from the file's record, mesh and hulls (:meth:`Dataset.record`), the
-physics from the file's config; the grasp runs exactly as generation ran it (lift, then the
-action from the lifted snapshot), optionally rendered to an mp4.
+hand from the file's grippers table (:meth:`Dataset.gripper`: TIAGo's in a file made before
+hands were stored), the physics from the file's config; the grasp runs exactly as generation
+ran it (lift, then the action from the lifted snapshot), optionally rendered to an mp4.
 """
 
 from __future__ import annotations
@@ -42,7 +43,8 @@ def replay(
     record = dataset.record(int(dataset.object_index[index]))
     config = dataset.sim_config
     pose = dataset.poses[index]
-    world = TrialWorld.build(record, config)
+    gripper = dataset.gripper(int(dataset.gripper_index[index]))
+    world = TrialWorld.build(record, config, gripper=gripper)
     if perturbation is not None:
         return _replay_perturbed(dataset, index, action, world, perturbation)
     results = label_in_world(world, pose, [action], video=video).to_dict()
@@ -62,6 +64,7 @@ def replay(
         "replayed": replayed,
         "match": stored == replayed,
         "object": record.name,
+        "gripper": gripper.name,
         "stored_reason": str(dataset.reasons[action][index]),
         "replayed_reason": str(results[action]["reason"]),
         "metrics_match": bool(same_metrics),
@@ -101,6 +104,7 @@ def _replay_perturbed(
         "replayed": verdict.valid,
         "match": stored == verdict.valid,
         "object": world.record.name,
+        "gripper": world.gripper.name,
         "replayed_reason": verdict.reason,
         "stored_successes": int(columns["successes"][index]),
         "trials": trials,

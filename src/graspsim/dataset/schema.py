@@ -14,9 +14,11 @@ from typing import Any
 import numpy as np
 
 # The file's kind and layout version. Readers refuse newer versions; bump on any change that an
-# old reader would misread.
+# old reader would misread. Version 2 adds the hands (GRIPPER_INDEX, GRIPPERS); a file whose
+# every grasp is the default hand's (TIAGo's) is still written as version 1, which an older
+# reader reads right (it knows no other hand), so only a file with another hand is refused there.
 FORMAT = "graspsim-dataset"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 
 # Every reason a label can carry, in code order (``/reasons/<action>`` stores the index).
 # Lift reasons (graspsim.sim.judge.LIFT_REASONS) first, then those the actions add
@@ -48,8 +50,25 @@ OBJECT_INDEX = "grasps/object_index"  # (N,) row into OBJECTS
 WIDTH = "grasps/width_m"  # (N,) the sampler's contact width, NaN where none
 SAMPLER = "grasps/sampler"  # (N,) antipodal | uniform | given
 GRASP_COLUMNS = (POSE, OBJECT_INDEX, WIDTH, SAMPLER)
+GRIPPER_INDEX = "grasps/gripper_index"  # (N,) row into GRIPPERS; absent: every grasp TIAGo's
 OBJECTS = "objects"  # one row per object: the columns below, and GEOMETRY/<i>
 OBJECT_NAME = f"{OBJECTS}/name"
+# One row per hand: name, spec (JSON), figures (JSON, as measured), the measured figures as
+# columns (GRIPPER_FIGURES), model_sha256, and model/<h>/<file> (the hand's model folder, bytes).
+GRIPPERS = "grippers"
+GRIPPER_FIGURES = ("max_opening_m", "finger_force_n", "finger_length_m", "pad_travel_m")
+
+
+def format_version_for(grippers: Iterable[str], default: str = "tiago") -> int:
+    """The version a file is written in: 1 while every hand is ``default`` (TIAGo's)."""
+    return 1 if set(grippers) <= {default} else FORMAT_VERSION
+
+
+def gripper_model_path(index: int) -> str:
+    """Hand ``index``'s model folder (``<file path>``: uint8 bytes), under GRIPPERS."""
+    return f"model/{index}"
+
+
 CODES = "codes"  # the attribute of a reasons dataset: its code table
 
 

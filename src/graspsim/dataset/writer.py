@@ -18,6 +18,7 @@ import h5py
 import numpy as np
 
 from graspsim.dataset import schema
+from graspsim.dataset.grippers import StoredGripper
 from graspsim.dataset.objects import StoredObject
 from graspsim.dataset.shards import UnitResult, fsync
 
@@ -63,6 +64,28 @@ def _write_objects(f: h5py.File, objects: Sequence[StoredObject]) -> None:
             hulls.create_dataset(f"{h:03d}", data=np.asarray(hull, dtype=np.float32))
 
 
+def _write_grippers(f: h5py.File, grippers: Sequence[StoredGripper]) -> None:
+    group = f.create_group(schema.GRIPPERS)
+    text = h5py.string_dtype("utf-8")
+    group["name"] = _string_column([g.name for g in grippers])
+    group.create_dataset(
+        "spec", data=[json.dumps(g.spec, sort_keys=True) for g in grippers], dtype=text
+    )  # the GripperSpec: names in the MJCF, ctrl range, figures it was written with
+    group.create_dataset(
+        "figures", data=[json.dumps(g.figures, sort_keys=True) for g in grippers], dtype=text
+    )  # measure_gripper's figures, as measured when the file was made
+    for name in schema.GRIPPER_FIGURES:
+        group[name] = np.array([float(g.figures.get(name, np.nan)) for g in grippers])
+    group["pad_size_m"] = np.array(
+        [g.figures.get("pad_size_m", [np.nan] * 3) for g in grippers], dtype=np.float64
+    ).reshape(-1, 3)
+    group["model_sha256"] = _string_column([g.model_sha256 for g in grippers])
+    for index, stored in enumerate(grippers):
+        model = group.create_group(schema.gripper_model_path(index))
+        for path, data in stored.files.items():
+            model.create_dataset(path, data=np.frombuffer(data, dtype=np.uint8))
+
+
 class _Block:
     """Rows gathered from unit files and written to their datasets every ``CHUNK_ROWS`` rows:
     whole-chunk writes, memory bounded by one chunk of every column."""
@@ -89,26 +112,37 @@ class _Block:
         self.rows = 0
 
 
+def _triple(unit: tuple[int, Path] | tuple[int, int, Path]) -> tuple[int, int, Path]:
+    """``(object index, gripper index, path)``; a pair is the default hand's (index 0)."""
+    *indices, path = unit
+    return int(indices[0]), int(indices[1]) if len(indices) > 1 else 0, Path(path)
+
+
 def write_dataset(
     out: Path,
     *,
     attrs: Mapping[str, Any],
     actions: Sequence[str],
     objects: Sequence[StoredObject],
-    units: Sequence[tuple[int, Path]],
+    units: Sequence[tuple[int, Path] | tuple[int, int, Path]],
+    grippers: Sequence[StoredGripper] | None = None,
 ) -> int:
-    """Merge unit files ``(object index, path)``, in the given order, into the HDF5 file ``out``.
+    """Merge unit files ``(object index, path)`` or ``(object index, gripper index, path)``, in
+    the given order, into the HDF5 file ``out``. ``grippers``: the file's hand table, and each
+    grasp's row in it (``grasps/gripper_index``); None writes neither (a file of TIAGo's alone,
+    as before hands were stored).
 
     The file is written beside ``out`` under a temporary name, fsynced and renamed over ``out``:
     a crash during the merge leaves the old ``out`` (or none) and the unit files intact. Returns
     the number of grasps.
     """
     # First pass (cheap: unit files are small): sizes, the union of metric names, reasons seen.
+    merged = [_triple(unit) for unit in units]
     total = 0
     metric_names: dict[str, set[str]] = {a: set() for a in actions}
     occurred: set[str] = set()
     robust_worlds = 0  # K, the perturbed worlds per grasp (0: no robust labels)
-    for _, path in units:
+    for _, _, path in merged:
         unit = UnitResult.load(path)
         total += len(unit)
         for columns in unit.robust.values():
@@ -129,6 +163,8 @@ def write_dataset(
                 f.attrs[key] = value
             f.attrs["actions"] = list(actions)
             _write_objects(f, objects)
+            if grippers is not None:
+                _write_grippers(f, grippers)
             sampler_dtype = f"S{max(len(s) for s in schema.SAMPLERS)}"
             columns = {
                 schema.POSE: _create(f, schema.POSE, (total, 7), np.float64),
@@ -136,6 +172,8 @@ def write_dataset(
                 schema.WIDTH: _create(f, schema.WIDTH, (total,), np.float64),
                 schema.SAMPLER: _create(f, schema.SAMPLER, (total,), sampler_dtype),
             }
+            if grippers is not None:
+                columns[schema.GRIPPER_INDEX] = _create(f, schema.GRIPPER_INDEX, (total,), np.int32)
             for action in actions:
                 label, reason = schema.label_path(action), schema.reason_path(action)
                 columns[label] = _create(f, label, (total,), bool)
@@ -156,7 +194,7 @@ def write_dataset(
                         key = schema.robust_path(action, part)
                         columns[key] = _create(f, key, shape, dtype)
             block = _Block(columns)
-            for index, path in units:
+            for index, hand, path in merged:
                 unit = UnitResult.load(path)
                 n = len(unit)
                 rows = {
@@ -165,6 +203,8 @@ def write_dataset(
                     schema.WIDTH: unit.width_m,
                     schema.SAMPLER: np.char.encode(unit.sampler.astype(str), "ascii"),
                 }
+                if grippers is not None:
+                    rows[schema.GRIPPER_INDEX] = np.full(n, hand, dtype=np.int32)
                 for action in actions:
                     rows[schema.label_path(action)] = unit.labels[action]
                     rows[schema.reason_path(action)] = np.array(

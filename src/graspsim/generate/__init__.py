@@ -20,17 +20,29 @@ from typing import Any
 import numpy as np
 
 import graspsim
+from graspsim.assets.grippers import get_gripper
 from graspsim.assets.objects import get_object
 from graspsim.dataset import schema
+from graspsim.dataset.grippers import StoredGripper
 from graspsim.dataset.objects import StoredObject
 from graspsim.dataset.reader import open as open_dataset
 from graspsim.dataset.shards import ShardStore, UnitResult
 from graspsim.dataset.writer import write_dataset
 from graspsim.errors import GraspsimError, InputError
-from graspsim.generate.job import Job, RunOptions, first_difference
+from graspsim.generate.job import DEFAULT_GRIPPERS, Job, RunOptions, first_difference
 from graspsim.generate.progress import Progress
 from graspsim.generate.settings import job_from_settings, run_options_from_settings, settings_from
 from graspsim.generate.worker import JobContext
+
+
+def _with_hands(config: Any) -> Any:
+    """A stored job config, ``job.grippers`` filled in as TIAGo's where a file or an interrupted
+    run made before hands were stored has none (its labels are TIAGo's)."""
+    if isinstance(config, dict) and isinstance(config.get("job"), dict):
+        job = config["job"]
+        if "grippers" not in job:
+            config = {**config, "job": {**job, "grippers": list(DEFAULT_GRIPPERS)}}
+    return config
 
 
 def _manifest(job: Job, objects: dict[str, StoredObject]) -> dict[str, Any]:
@@ -58,7 +70,7 @@ def _prepare(store: ShardStore, options: RunOptions, manifest: dict[str, Any]) -
             )
         else:
             found = store.manifest()
-            diff = first_difference(found.get("config"), manifest["config"])
+            diff = first_difference(_with_hands(found.get("config")), manifest["config"])
             if diff:
                 raise InputError(f"--resume: the job differs from the interrupted run's: {diff}")
             for name, sha in manifest["objects_sha256"].items():
@@ -74,7 +86,7 @@ def _prepare(store: ShardStore, options: RunOptions, manifest: dict[str, Any]) -
                 f"{out} exists: --resume checks or finishes it, --overwrite replaces it"
             )
         existing = open_dataset(out)  # refuses truncated, foreign and newer files
-        diff = first_difference(existing.config, manifest["config"])
+        diff = first_difference(_with_hands(existing.config), manifest["config"])
         if diff:
             raise InputError(f"--resume: the job differs from {out}'s: {diff}")
         return False
@@ -92,6 +104,7 @@ def _summary(job: Job, options: RunOptions, **extra: Any) -> dict[str, Any]:
         "out": str(options.out),
         "n_grasps": len(dataset),
         "objects": dataset.object_names,
+        "grippers": dataset.gripper_names,
         "actions": dataset.actions,
         "n_valid": {a: int(dataset.labels[a].sum()) for a in dataset.actions},
         # Objects whose sampler found fewer collision-free grasps than asked.
@@ -159,7 +172,7 @@ def run(
         if missing:
             raise GraspsimError(f"work units missing after the run: {', '.join(missing[:5])}")
         attrs = {
-            "format_version": schema.FORMAT_VERSION,
+            "format_version": schema.format_version_for(job.grippers),
             "graspsim_version": graspsim.__version__,
             "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
             "seed": job.seed,
@@ -168,7 +181,8 @@ def run(
         write_dataset(
             options.out, attrs=attrs, actions=job.actions,
             objects=[objects[name] for name in job.objects],
-            units=[(unit.object_index, store.path(unit.key)) for unit in units],
+            units=[(u.object_index, u.gripper_index, store.path(u.key)) for u in units],
+            grippers=[StoredGripper.from_spec(get_gripper(name)) for name in job.grippers],
         )  # fmt: skip
     store.remove()
     return _summary(

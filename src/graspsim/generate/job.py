@@ -1,8 +1,9 @@
 """The job: what to generate (a typed, frozen :class:`Job`), how to run it (:class:`RunOptions`),
 and its work units.
 
-A work unit is (object, chunk of grasps). Its grasps come from a random stream derived from
-(seed, object name, chunk index) alone, never from worker order or time, so any number of
+A work unit is (object, hand, chunk of grasps). Its grasps come from a random stream derived
+from (seed, object name, chunk index, and the hand unless it is the default TIAGo's) alone,
+never from worker order or time, so any number of
 workers, either backend and a resumed run label the same grasps. The chunk size is part of the
 job (it decides the streams); the number of workers is not. Jobs are read and checked from a
 TOML file and flags in :mod:`graspsim.generate.settings`.
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -29,9 +31,12 @@ DEFAULT_CHUNK_SIZE = 4
 DEFAULT_UNIFORM_SHARE = 0.25
 
 
+DEFAULT_GRIPPERS = ("tiago",)
+
+
 @dataclass(frozen=True, eq=False)
 class Unit:
-    """One work unit: grasps ``first .. first + size`` of one object."""
+    """One work unit: grasps ``first .. first + size`` of one object, for one hand."""
 
     object_index: int
     object_name: str
@@ -40,10 +45,15 @@ class Unit:
     samplers: tuple[str, ...]  # per grasp: "antipodal" | "uniform" (sampled), or given
     poses: np.ndarray | None = None  # given grasps; None: the worker samples them
     width_m: np.ndarray | None = None
+    gripper_index: int = 0  # row of the job's hands (the file's grippers table)
+    gripper: str = DEFAULT_GRIPPERS[0]
 
     @property
     def key(self) -> str:
-        return f"{self.object_name}-{self.chunk:06d}"
+        """The unit's file name: ``<object>-<chunk>``, ``<object>@<hand>-<chunk>`` for a hand
+        other than TIAGo's (object names hold no ``@``)."""
+        hand = "" if self.gripper == DEFAULT_GRIPPERS[0] else f"@{self.gripper}"
+        return f"{self.object_name}{hand}-{self.chunk:06d}"
 
     @property
     def size(self) -> int:
@@ -64,6 +74,7 @@ class Job:
     config: Config = DEFAULT
     given: Mapping[str, GivenGrasps] | None = field(default=None, repr=False)
     grasps_sha256: str | None = None
+    grippers: tuple[str, ...] = DEFAULT_GRIPPERS  # the hands, each labels every object
 
     def to_dict(self) -> dict[str, Any]:
         """``{"job": {...}, "sim": Config.to_dict()}``: everything that decides the labels."""
@@ -76,11 +87,13 @@ class Job:
             "seed": self.seed,
             "chunk_size": self.chunk_size,
             "grasps_sha256": self.grasps_sha256,
+            "grippers": list(self.grippers),
         }
         return {"job": job, "sim": self.config.to_dict()}
 
     def units(self) -> list[Unit]:
-        """Every work unit, in the order the dataset stores them (object, then chunk)."""
+        """Every work unit, in the order the dataset stores them (object, then hand, then
+        chunk)."""
         units = []
         for index, name in enumerate(self.objects):
             plan: Sequence[str]
@@ -89,12 +102,14 @@ class Job:
                 plan = grasps.sampler
             else:
                 plan = sampler_plan(self.sampler, self.uniform_share, self.grasps_per_object or 0)
-            for chunk, first in enumerate(range(0, len(plan), self.chunk_size)):
-                rows = slice(first, first + self.chunk_size)
-                unit = Unit(index, name, chunk, first, tuple(plan[rows]))
-                if self.given is not None:
-                    unit = replace(unit, poses=grasps.poses[rows], width_m=grasps.width_m[rows])
-                units.append(unit)
+            for hand_index, hand in enumerate(self.grippers):
+                for chunk, first in enumerate(range(0, len(plan), self.chunk_size)):
+                    rows = slice(first, first + self.chunk_size)
+                    unit = Unit(index, name, chunk, first, tuple(plan[rows]),
+                                gripper_index=hand_index, gripper=hand)  # fmt: skip
+                    if self.given is not None:
+                        unit = replace(unit, poses=grasps.poses[rows], width_m=grasps.width_m[rows])
+                    units.append(unit)
         return units
 
 
@@ -122,10 +137,14 @@ def sampler_plan(sampler: str, uniform_share: float, count: int) -> list[str]:
     ]  # fmt: skip
 
 
-def unit_seed(seed: int, chunk: int, stream: int) -> int:
-    """The sampler seed of (job seed, chunk, stream); ``sample_grasps`` adds the object name
-    (``rng_for(seed, name)``), so a unit's stream depends on (seed, object, chunk) alone."""
-    return int(np.random.SeedSequence([seed, chunk, stream]).generate_state(1)[0])
+def unit_seed(seed: int, chunk: int, stream: int, gripper: str = DEFAULT_GRIPPERS[0]) -> int:
+    """The sampler seed of (job seed, chunk, stream, hand); ``sample_grasps`` adds the object
+    name (``rng_for(seed, name)``), so a unit's stream depends on (seed, object, chunk, hand)
+    alone. TIAGo's stream is that of a file made before hands (the hand not mixed in)."""
+    entropy = [seed, chunk, stream]
+    if gripper != DEFAULT_GRIPPERS[0]:
+        entropy.append(zlib.crc32(gripper.encode()))
+    return int(np.random.SeedSequence(entropy).generate_state(1)[0])
 
 
 def first_difference(stored: Any, asked: Any, where: str = "") -> str | None:

@@ -22,6 +22,7 @@ from graspsim.generate.job import (
     BACKENDS,
     DEFAULT_CHUNK_SIZE,
     DEFAULT_GRASPS_PER_OBJECT,
+    DEFAULT_GRIPPERS,
     DEFAULT_UNIFORM_SHARE,
     GENERATE_SAMPLERS,
     Job,
@@ -31,6 +32,7 @@ from graspsim.generate.job import (
 JOB_KEYS = frozenset({
     "objects", "grasps_per_object", "sampler", "uniform_share", "grasps", "actions", "seed",
     "chunk_size", "fidelity", "config", "perturb", "perturb_seed", "perturb_max", "perturb_full",
+    "gripper",
 })  # fmt: skip
 # The most perturbed worlds a grasp unless perturb_max (--perturb-max) raises it.
 PERTURB_MAX = 64
@@ -160,6 +162,26 @@ def _sim_config(settings: Mapping[str, Any]) -> Config:
     return Config.from_dict(data)
 
 
+def resolve_grippers(value: Any) -> tuple[str, ...]:
+    """The job's hands from a comma list or a list of names: each known, none twice, at least
+    one (the default: TIAGo's alone)."""
+    from graspsim.assets.grippers import get_gripper
+
+    if value is None:
+        return DEFAULT_GRIPPERS
+    if isinstance(value, str) and any(not part.strip() for part in value.split(",")):
+        raise InputError(f"gripper {value!r}: an empty gripper name")
+    names = _names(value, "gripper")
+    if not names:
+        raise InputError(f"gripper {value!r}: an empty gripper name")
+    for name in names:
+        get_gripper(name)  # unknown gripper ... (choose from ...)
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:
+        raise InputError(f"gripper names {twice[0]!r} twice")
+    return tuple(names)
+
+
 def _actions(value: Any) -> tuple[str, ...]:
     from graspsim.sim.actions import LABELS, parse_actions
 
@@ -182,8 +204,9 @@ def job_from_settings(settings: Mapping[str, Any]) -> Job:
         raise InputError(f"uniform_share must be between 0 and 1, got {share}")
     actions = _actions(settings.get("actions", "all"))
     tokens = _names(settings["objects"], "objects") if "objects" in settings else None
+    grippers = resolve_grippers(settings.get("gripper"))
     common = {"actions": actions, "uniform_share": share, "seed": seed, "chunk_size": chunk,
-              "config": config}  # fmt: skip
+              "config": config, "grippers": grippers}  # fmt: skip
 
     grasps_file = settings.get("grasps")
     if grasps_file is not None:

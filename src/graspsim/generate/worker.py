@@ -44,14 +44,20 @@ class WorldCache:
 
     def __init__(self, size: int = 4) -> None:
         self.size = size  # units come object by object: a few worlds suffice
-        self._worlds: OrderedDict[tuple[str, str], TrialWorld] = OrderedDict()
+        self._worlds: OrderedDict[tuple[str, str, str], TrialWorld] = OrderedDict()
 
-    def world_for(self, record: ObjectRecord, context: JobContext) -> TrialWorld:
-        key = (record.content_sha256, context.config_key)
+    def world_for(
+        self, record: ObjectRecord, context: JobContext, gripper: str = "tiago"
+    ) -> TrialWorld:
+        from graspsim.assets.grippers import get_gripper
+
+        key = (record.content_sha256, context.config_key, gripper)
         if key in self._worlds:
             self._worlds.move_to_end(key)
             return self._worlds[key]
-        world = TrialWorld.build(record, Config.from_dict(context.config))
+        world = TrialWorld.build(
+            record, Config.from_dict(context.config), gripper=get_gripper(gripper)
+        )
         self._worlds[key] = world
         while len(self._worlds) > self.size:
             self._worlds.popitem(last=False)
@@ -61,9 +67,9 @@ class WorldCache:
 def unit_grasps(
     unit: Unit, world: TrialWorld, seed: int
 ) -> tuple[np.ndarray, np.ndarray, list[str]]:
-    """``(poses, widths, samplers)`` of the unit: the given ones, or sampled, each sampler from
-    its own stream of (seed, object, chunk). A sampler that finds fewer collision-free grasps than
-    asked (the object allows no more) leaves its places out."""
+    """``(poses, widths, samplers)`` of the unit: the given ones, or sampled for the world's
+    hand, each sampler from its own stream of (seed, object, chunk, hand). A sampler that finds
+    fewer collision-free grasps than asked (the object allows no more) leaves its places out."""
     if unit.poses is not None:
         widths = np.full(len(unit.poses), np.nan) if unit.width_m is None else unit.width_m
         return unit.poses, widths, list(unit.samplers)
@@ -77,7 +83,7 @@ def unit_grasps(
         if not places:
             continue
         grasps = sample_grasps(
-            world.record, len(places), seed=unit_seed(seed, unit.chunk, stream),
+            world.record, len(places), seed=unit_seed(seed, unit.chunk, stream, unit.gripper),
             sampler=sampler, config=world.config, world=world,
         )  # fmt: skip
         taken = places[: len(grasps)]
@@ -92,7 +98,7 @@ def label_unit(
     """The unit's grasps, labelled for lift and the job's actions (in a world of ``worlds``)."""
     from graspsim.sim.label import label_in_world
 
-    world = worlds.world_for(record, context)
+    world = worlds.world_for(record, context, unit.gripper)
     poses, widths, samplers = unit_grasps(unit, world, context.seed)
     # Typed results become the file's columns here, once (JSON-ready dicts, then columns).
     labels = [label_in_world(world, pose, context.actions) for pose in poses]
