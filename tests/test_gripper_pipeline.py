@@ -261,3 +261,35 @@ def test_an_old_file_reads_and_replays_as_tiago(two_hands, tmp_path, capsys):
     assert main(["replay", str(old), "--index", "1", "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
     assert result["gripper"] == "tiago" and result["match"] and result["metrics_match"]
+
+
+# ---------------------------------------------------------------------------- job file, bench
+
+
+def test_a_job_file_names_the_hands(tmp_path):
+    from graspsim.errors import InputError
+    from graspsim.generate import settings_from
+
+    toml = tmp_path / "job.toml"
+    toml.write_text('objects = ["coke_can"]\ngripper = ["panda", "tiago"]\nout = "x.h5"\n')
+    job = job_from_settings(settings_from(toml, {}))
+    assert job.grippers == ("panda", "tiago") and job.to_dict()["job"]["grippers"] == [
+        "panda", "tiago",
+    ]  # fmt: skip
+    units = job.units()
+    assert [u.gripper for u in units[:2]] == ["panda", "panda"] and units[-1].gripper == "tiago"
+    assert units[0].key.startswith("coke_can@panda-") and units[-1].key == "coke_can-000012"
+    assert job_from_settings({"objects": "coke_can"}).grippers == ("tiago",)
+    with pytest.raises(InputError, match="unknown gripper 'franka'"):
+        job_from_settings({"objects": "coke_can", "gripper": "tiago,franka"})
+
+
+def test_bench_times_each_hand_on_the_same_grasps(capsys):
+    argv = ["bench", "--gripper", "panda", "--object", "coke_can", "--trials", "2", "--json"]
+    assert main(argv) == 0
+    figures = json.loads(capsys.readouterr().out)
+    assert figures["gripper_lift_trials"] == 2
+    assert set(figures["gripper_lift_trials_per_s"]) == {"tiago", "panda"}
+    assert figures["gripper_lift_rate_vs_tiago"]["tiago"] == 1.0
+    assert all(0 <= n <= 2 for n in figures["gripper_lift_valid"].values())
+    assert set(figures["bench_section_wall_s"]) == {"grippers"}

@@ -41,6 +41,8 @@ SECTIONS: dict[str, str] = {
     "learning": "graspsim.bench.learning",
     "planning": "graspsim.bench.planning",
 }
+# Sections run only when asked for (``--section NAME``; ``grippers`` also by ``--gripper``).
+ON_REQUEST: dict[str, str] = {"grippers": "graspsim.bench.grippers"}
 
 
 def cpu_model(cpuinfo: Path = Path("/proc/cpuinfo")) -> str:
@@ -111,24 +113,30 @@ def run_bench(
     sections: tuple[str, ...] | None = None,
     quick: bool = False,
     progress: BenchProgress | None = None,
+    grippers: tuple[str, ...] | None = None,
 ) -> dict[str, Any]:
-    """Run the asked sections (default: all) and merge their figures (module docstring);
-    ``progress`` (optional) hears of every step."""
-    unknown = [name for name in sections or () if name not in SECTIONS]
+    """Run the asked sections (default: all of :data:`SECTIONS`; with ``grippers`` and no
+    sections, the ``grippers`` section alone, timing those hands beside TIAGo's) and merge
+    their figures (module docstring); ``progress`` (optional) hears of every step."""
+    known = {**SECTIONS, **ON_REQUEST}
+    unknown = [name for name in sections or () if name not in known]
     if unknown:
-        choices = ", ".join(SECTIONS)
+        choices = ", ".join(known)
         raise InputError(f"unknown bench section {unknown[0]!r} (choose from {choices})")
-    names = sections or tuple(SECTIONS)
+    names = sections or (("grippers",) if grippers else tuple(SECTIONS))
     figures: dict[str, Any] = {**machine(), "bench_mode": "quick" if quick else "full"}
     seconds: dict[str, float] = {}
     progress = progress or BenchProgress(enabled=False)
     started = time.perf_counter()
     for index, name in enumerate(names, start=1):
-        module = importlib.import_module(SECTIONS[name])
+        module = importlib.import_module(known[name])
+        extra = {"grippers": grippers} if name in ON_REQUEST else {}
         section_started = time.perf_counter()
         with progress.section(name, index, len(names)) as report:
             figures.update(
-                module.run(object_name, trials=trials, seed=seed, quick=quick, report=report)
+                module.run(
+                    object_name, trials=trials, seed=seed, quick=quick, report=report, **extra
+                )
             )
         seconds[name] = round(time.perf_counter() - section_started, 1)
     try:
@@ -140,4 +148,4 @@ def run_bench(
     return figures
 
 
-__all__ = ["SECTIONS", "BenchProgress", "blas", "cpu_model", "machine", "run_bench"]
+__all__ = ["ON_REQUEST", "SECTIONS", "BenchProgress", "blas", "cpu_model", "machine", "run_bench"]

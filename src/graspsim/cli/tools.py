@@ -5,7 +5,13 @@ from __future__ import annotations
 import argparse
 from typing import TYPE_CHECKING
 
-from graspsim.cli.common import add_command, positive_int, print_figures, print_json
+from graspsim.cli.common import (
+    add_command,
+    gripper_names,
+    positive_int,
+    print_figures,
+    print_json,
+)
 
 if TYPE_CHECKING:
     from graspsim.assets.grippers import GripperSpec
@@ -15,12 +21,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from graspsim.bench import run_bench
     from graspsim.bench.progress import BenchProgress
 
+    hands = gripper_names(args.gripper, several=True)
     label = "bench --quick" if args.quick else "bench"
     with BenchProgress(label) as progress:
         figures = run_bench(
             args.object, trials=args.trials, seed=args.seed,
             sections=tuple(args.section) if args.section else None, quick=args.quick,
-            progress=progress,
+            progress=progress, grippers=hands,
         )  # fmt: skip
     print_figures(figures, args.json)
     return 0
@@ -81,7 +88,13 @@ def register(commands: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     bench.add_argument(
         "--section", action="append", default=None,
-        help="only this section (repeatable): labelling, robust, learning, planning",
+        help="only this section (repeatable): labelling, robust, learning, planning; "
+        "grippers (lift trials/s per hand on the same grasps) runs only when asked",
+    )  # fmt: skip
+    bench.add_argument(
+        "--gripper", action="append", default=None, metavar="NAMES",
+        help="the hands of the grippers section, a comma list (TIAGo's is always the "
+        "baseline; default: every built-in hand); alone, runs that section only",
     )  # fmt: skip
     bench.add_argument("--seed", type=int, default=0)
     bench.add_argument("--json", action="store_true")
