@@ -20,6 +20,7 @@ from graspsim.config import SamplerConfig
 from graspsim.dataset import schema
 from graspsim.dataset.grippers import StoredGripper
 from graspsim.generate import RunOptions, job_from_settings, run
+from graspsim.learn.apply import rank_grasps
 from graspsim.sampling import sample_grasps
 from graspsim.sampling.antipodal import contact_depth_range
 from graspsim.sampling.width import closing_width
@@ -293,3 +294,16 @@ def test_bench_times_each_hand_on_the_same_grasps(capsys):
     assert figures["gripper_lift_rate_vs_tiago"]["tiago"] == 1.0
     assert all(0 <= n <= 2 for n in figures["gripper_lift_valid"].values())
     assert set(figures["bench_section_wall_s"]) == {"grippers"}
+
+
+def test_label_samples_and_verifies_with_the_asked_hand():
+    """``label --gripper panda``: the picks are the panda's grasps, verified by the panda."""
+    from test_learn_apply import _model  # a model of fixed rules (pytest puts tests/ on the path)
+
+    record = get_object("coke_can")
+    result = rank_grasps(_model(lift=1.0), record, "lift", n=6, top=1, seed=0, verify=True,
+                         gripper=PANDA)  # fmt: skip
+    assert result["gripper"] == "panda" and len(result["grasps"]) == 1
+    assert result["grasps"][0]["physics"]["reason"] != "" and result["verified"]["checked"] == 1
+    expected = sample_grasps(record, 6, seed=0, gripper=PANDA).poses
+    assert any(np.allclose(result["grasps"][0]["pose"], p, atol=1e-6) for p in expected)

@@ -83,7 +83,9 @@ def _write_grippers(f: h5py.File, grippers: Sequence[StoredGripper]) -> None:
     for index, stored in enumerate(grippers):
         model = group.create_group(schema.gripper_model_path(index))
         for path, data in stored.files.items():
-            model.create_dataset(path, data=np.frombuffer(data, dtype=np.uint8))
+            model.create_dataset(
+                path, data=np.frombuffer(data, dtype=np.uint8), **schema.COMPRESSION
+            )
 
 
 class _Block:
