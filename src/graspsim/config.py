@@ -134,7 +134,7 @@ class ActionConfig:
     # direction, ``pour_shake_s`` each way (what rests on a flat lid beside the mouth falls).
     pour_shakes: int = 3
     pour_shake_m: float = 0.015
-    pour_shake_s: float = 0.12
+    pour_shake_s: float = 0.2
     pour_pause_s: float = 1.0
     pour_lip_from_centre_m: float = 0.012  # the lip, this far short of the glass's axis
     pour_height_above_rim_m: float = 0.02  # the lip at least this far above the glass rim

@@ -125,9 +125,14 @@ def plan_pour_from(
     world: HandWorld, lift: LiftResult, variant: int = 0, quarter: int = 0
 ) -> ActionPlan:
     """:func:`~graspsim.sim.actions.pour.plan_pour` in ``variant``, turned ``quarter`` quarter
-    turns about the glass's axis (any hand: the arm's world or the floating gripper's)."""
+    turns about the glass's axis (any hand: the arm's world or the floating gripper's), without
+    the shake at full tilt: the arm pours slowly enough for a can's contents to drain (see
+    :class:`~graspsim.plan.planner.PlannerSettings`), and with the shake the floating check
+    accepted a mirrored pour the arm then dropped at 52 degrees (the coke can at yaw 90, seed
+    0: the arm swung off its targets, 0.5 m behind them, though the tracked motion kept 2.5 cm
+    from the table and the glass)."""
     settings = world.config.actions
-    plan = plan_pour(world, lift, variant)
+    plan = plan_pour(world, lift, variant, shaken=False)
     return turned_about_glass(plan, lift, quarter, settings.move_speed_m_s, settings.min_move_s)
 
 

@@ -331,9 +331,13 @@ def clear_tilt(
     return cleared
 
 
-def plan_pour(world: HandWorld, lift: LiftResult, variant: int = 0) -> ActionPlan:
-    """The pour from the current (lifted) state, tipped as ``VARIANTS[variant]`` says."""
+def plan_pour(
+    world: HandWorld, lift: LiftResult, variant: int = 0, *, shaken: bool = True
+) -> ActionPlan:
+    """The pour from the current (lifted) state, tipped as ``VARIANTS[variant]`` says;
+    ``shaken=False`` leaves out the shake at full tilt (the arm's pour, :mod:`graspsim.plan`)."""
     settings = world.config.actions
+    shakes = settings.pour_shakes if shaken else 0
     plan = ActionPlan(begin_schedule(world, lift))
     schedule = plan.schedule
     plan.info["blocked"] = blocks_opening(
@@ -368,7 +372,7 @@ def plan_pour(world: HandWorld, lift: LiftResult, variant: int = 0) -> ActionPla
     lip_xy = TARGET_GLASS_CENTER[:2] - settings.pour_lip_from_centre_m * facing[:2]
     grid = np.linspace(0.0, settings.pour_tilt_deg, int(round(settings.pour_tilt_deg)) + 1)
     turns = [turn(t) for t in grid]
-    shake_xy = settings.pour_shake_m * facing[:2] if settings.pour_shakes else None
+    shake_xy = settings.pour_shake_m * facing[:2] if shakes else None
     heights = lip_heights(held_points_world(world) - lip, turns, lip_xy, settings, shake_xy)
     plan.info["lip_rise"] = float(heights[0] - heights[-1])
     plan.info["lip_xy"] = lip_xy
@@ -409,7 +413,7 @@ def plan_pour(world: HandWorld, lift: LiftResult, variant: int = 0) -> ActionPla
     plan.mark("shake")
     there = np.zeros(6)
     there[:2] = settings.pour_shake_m * facing[:2]
-    for _ in range(settings.pour_shakes):
+    for _ in range(shakes):
         schedule.move(there, settings.pour_shake_s)
         schedule.move(-2 * there, 2 * settings.pour_shake_s)
         schedule.move(there, settings.pour_shake_s)
