@@ -45,6 +45,11 @@ def user_objects_dir() -> Path:
     return home_dir() / "objects"
 
 
+def user_grippers_dir() -> Path:
+    """The user's hands (``graspsim gripper add``): one folder per hand."""
+    return home_dir() / "grippers"
+
+
 def cache_dir() -> Path:
     """Content-addressed cache of convex decompositions."""
     return home_dir() / "cache"

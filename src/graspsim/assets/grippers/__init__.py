@@ -1,6 +1,8 @@
 """Parallel grippers: a :class:`GripperSpec` per hand, the floating mount of grasp trials, and
 their figures measured in simulation. ``GRIPPERS`` names the built-in hands: TIAGo's PAL
-gripper (the default), the Franka hand and the Robotiq 2F-85.
+gripper (the default), the Franka hand and the Robotiq 2F-85; :func:`get_gripper` and
+:func:`all_grippers` also find the user's hands (``graspsim gripper add``,
+:mod:`graspsim.assets.grippers.user`), stored under ``$GRASPSIM_HOME/grippers``.
 """
 
 from graspsim.assets.grippers.panda import PANDA
@@ -14,10 +16,29 @@ DEFAULT_GRIPPER = TIAGO
 
 
 def get_gripper(name: str) -> GripperSpec:
-    """The built-in hand called ``name``; :class:`InputError` naming the choices otherwise."""
-    if name not in GRIPPERS:
-        raise InputError(f"unknown gripper {name!r} (choose from {', '.join(GRIPPERS)})")
-    return GRIPPERS[name]
+    """The built-in or user hand called ``name``; :class:`InputError` naming the choices
+    otherwise."""
+    from graspsim.assets.grippers.user import load_user_gripper, user_gripper_names
+
+    if name in GRIPPERS:
+        return GRIPPERS[name]
+    spec = load_user_gripper(name)
+    if spec is None:
+        choices = ", ".join([*GRIPPERS, *user_gripper_names()])
+        raise InputError(f"unknown gripper {name!r} (choose from {choices})")
+    return spec
+
+
+def all_grippers() -> dict[str, GripperSpec]:
+    """Every hand by name: the built-in ones (``GRIPPERS``), then the user's, sorted."""
+    from graspsim.assets.grippers.user import load_user_gripper, user_gripper_names
+
+    hands = dict(GRIPPERS)
+    for name in user_gripper_names():
+        spec = load_user_gripper(name)
+        if spec is not None:
+            hands[name] = spec
+    return hands
 
 
 __all__ = [
@@ -28,5 +49,6 @@ __all__ = [
     "ROBOTIQ_2F85",
     "TIAGO",
     "GripperSpec",
+    "all_grippers",
     "get_gripper",
 ]
