@@ -74,7 +74,10 @@ positive_int = checked(int, lambda v: v >= 1, "at least 1")
 finite_float = checked(float, math.isfinite, "finite")
 
 
-GRIPPER_HELP = "the hand: tiago (default), panda, robotiq_2f85 (graspsim gripper --list)"
+GRIPPER_HELP = (
+    "the hand: tiago (default), panda, robotiq_2f85, or one added with graspsim gripper add "
+    "(graspsim gripper --list)"
+)
 
 
 def add_gripper_argument(parser: argparse._ActionsContainer, *, several: bool = False) -> None:
