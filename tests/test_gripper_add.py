@@ -193,6 +193,18 @@ CASES = {
         lambda s: (s.parent / "gripper.xml").write_text("<mujoco><worldbody>"),
         "does not parse",
     ),  # fmt: skip
+    "not mujoco": (
+        lambda s: (s.parent / "gripper.xml").write_text("<html></html>"),
+        "does not parse",
+    ),  # fmt: skip
+    "bad attribute": (
+        _xml('kv="0" forcerange', 'kv="0" bogus="1" forcerange'),
+        "'bogus' is not a valid attribute",
+    ),  # fmt: skip
+    "mesh corrupt": (
+        lambda s: (s.parent / "meshes" / "half_round_tip.stl").write_text("junk"),
+        "does not compile",
+    ),  # fmt: skip
     "mesh missing": (
         lambda s: (s.parent / "meshes" / "half_round_tip.stl").unlink(),
         "references a missing file",

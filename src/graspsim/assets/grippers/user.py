@@ -230,7 +230,8 @@ def _load(spec: GripperSpec):
     try:
         root = mjcf.from_path(str(spec.mjcf_path))
     except Exception as exc:  # dm_control raises many types for a bad file
-        raise InputError(f"the MJCF {spec.mjcf_path.name} does not parse ({exc})") from None
+        text = "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+        raise InputError(f"the MJCF {spec.mjcf_path.name} does not parse ({text})") from None
     if root.default.find("default", "collision") is None:
         raise InputError(
             "the MJCF has no default class 'collision' (graspsim writes its contact "
@@ -238,10 +239,9 @@ def _load(spec: GripperSpec):
         )
     try:
         return compile_mjcf(spec.mjcf())
-    except GraspsimError as exc:
-        raise InputError(str(exc)) from None
-    except Exception as exc:
-        raise InputError(f"the MJCF {spec.mjcf_path.name} does not load ({exc})") from None
+    except Exception as exc:  # MuJoCo's message may span lines: one line of it
+        text = "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+        raise InputError(f"the MJCF {spec.mjcf_path.name} does not compile ({text})") from None
 
 
 def _check_structure(model, spec: GripperSpec) -> None:
