@@ -72,7 +72,7 @@ any motion (not simulated); at reference it is simulated and still decided by th
     can from the side, mouth towards the wrist
       lift   slip_m <= 0.01, 0.002                    9.2e-05 (0.00991)     4.2e-05 (0.00996)
       pour   spilled_fraction <= 0.2, 0.1             0 (0.2) *             0 (0.2) *
-             (poured 0.938 and 0.906: 0.44 and 0.41 clear of the 0.5)
+             (poured 0.875 and 1.0: 0.375 and 0.5 clear of the 0.5)
     jug by its handle
       lift   closed_width_m >= 0.001, 0.005           0.0158 (0.0148)       0.016 (0.015)
       pour   spilled_fraction <= 0.2, 0.1             0 (0.2)               0 (0.2)
@@ -331,7 +331,7 @@ ROBUST_BOOLEANS = {
 #
 # - the can's side grasp, mouth away from the wrist, at reference: 8 of 8, poured 0.97 to 1.0,
 #   spilled 0 to 0.03; at fast (0.812, asserted exactly) 8 of 8, 0.81 to 0.88.
-# - the can's side grasp, mouth towards the wrist: 8 of 8 at fast (poured 0.81 to 1.0) and at
+# - the can's side grasp, mouth towards the wrist: 8 of 8 at fast (poured 0.81 to 0.94) and at
 #   reference (0.91 to 1.0). Before the shake it was a coin flip (fast 4 of 8, reference 6 of
 #   8, the misses pouring 0.25 to 0.44): frictionless particles stayed on the can's flat lid
 #   once the trailing mouth came round; the shake lets them fall through the mouth.
