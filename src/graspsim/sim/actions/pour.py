@@ -18,8 +18,8 @@ glass rim wherever it is over the glass (within its outer radius plus that clear
 the table, and the lip itself ``pour_height_above_rim_m`` above the rim (:func:`lip_heights`).
 At small tilts the wall below the lip hangs over the glass and holds the lip higher; the lip
 sinks as the tilt grows, no faster than ``pour_lip_descent_m_per_deg``. So the lip is over the
-glass from before anything can leave the mouth until the end; at full tilt it is also held
-high enough for the shake's reach on either side.
+glass from before anything can leave the mouth until the end; at full tilt it rises, before
+the shake, by what the shake's reach on either side needs.
 
 Variants. A tilt about one axis can go either way, and the axis itself may be the rule's or
 the horizontal one square to it: four :data:`VARIANTS`. Of the two senses, the *planned* one
@@ -262,37 +262,32 @@ def tilt_profile(settings: ActionConfig, tick_s: float) -> np.ndarray:
     return smooth[np.flatnonzero(smooth > 1e-9)[0] :]
 
 
-def lip_heights(
-    relative: np.ndarray,
-    turns: list[Rotation],
-    lip_xy: np.ndarray,
-    settings: ActionConfig,
-    shake_xy: np.ndarray | None = None,
-) -> np.ndarray:
-    """The lip's height (world z) at each of ``turns``: the lowest that keeps the held points
-    (``relative``: world offsets from the lip in the lifted state) clear of the glass and the
-    table and the lip above the rim (module docstring), at the last turn also with the lip moved
-    by ``+-shake_xy``, then raised where needed so that it never sinks faster than
-    ``pour_lip_descent_m_per_deg`` per degree of the turns' grid."""
-    inner_radius, rim_height = target_glass()
+def lip_height(
+    relative: np.ndarray, turn: Rotation, lip_xy: np.ndarray, settings: ActionConfig
+) -> float:
+    """The lowest lip height (world z) at ``turn`` with the lip over ``lip_xy`` that keeps the
+    held points (``relative``: world offsets from the lip in the lifted state) clear of the
+    glass and the table, and the lip above the rim (module docstring)."""
+    _, rim_height = target_glass()
     outer_radius = get_object(TARGET_GLASS_OBJECT).require_opening().outer_radius_m
     footprint = outer_radius + settings.pour_glass_clearance_m
     rim_z = TABLE_TOP_Z + rim_height
-    floor = rim_z + settings.pour_height_above_rim_m
+    offsets = turn.apply(relative)
+    over = np.linalg.norm(lip_xy + offsets[:, :2] - TARGET_GLASS_CENTER[:2], axis=1)
+    need = TABLE_TOP_Z + settings.pour_glass_clearance_m - offsets[:, 2].min()
+    if (over <= footprint).any():
+        need = max(
+            need, rim_z + settings.pour_glass_clearance_m - offsets[over <= footprint, 2].min()
+        )
+    return max(rim_z + settings.pour_height_above_rim_m, need)
 
-    def height(turn: Rotation, at_xy: np.ndarray) -> float:
-        offsets = turn.apply(relative)
-        over = np.linalg.norm(at_xy + offsets[:, :2] - TARGET_GLASS_CENTER[:2], axis=1)
-        need = TABLE_TOP_Z + settings.pour_glass_clearance_m - offsets[:, 2].min()
-        if (over <= footprint).any():
-            need = max(
-                need, rim_z + settings.pour_glass_clearance_m - offsets[over <= footprint, 2].min()
-            )
-        return max(floor, need)
 
-    heights = np.array([height(turn, lip_xy) for turn in turns])
-    if shake_xy is not None:
-        heights[-1] = max(heights[-1], *(height(turns[-1], lip_xy + s * shake_xy) for s in (1, -1)))
+def lip_heights(
+    relative: np.ndarray, turns: list[Rotation], lip_xy: np.ndarray, settings: ActionConfig
+) -> np.ndarray:
+    """:func:`lip_height` at each of ``turns``, then raised where needed so that it never
+    sinks faster than ``pour_lip_descent_m_per_deg`` per degree of the turns' grid."""
+    heights = np.array([lip_height(relative, turn, lip_xy, settings) for turn in turns])
     # An upper envelope of slope ``descent`` per step: a kink becomes a ramp, never a jump.
     steps = np.arange(len(turns))
     descent = settings.pour_lip_descent_m_per_deg * 180.0 / max(len(turns) - 1, 1)
@@ -372,8 +367,16 @@ def plan_pour(
     lip_xy = TARGET_GLASS_CENTER[:2] - settings.pour_lip_from_centre_m * facing[:2]
     grid = np.linspace(0.0, settings.pour_tilt_deg, int(round(settings.pour_tilt_deg)) + 1)
     turns = [turn(t) for t in grid]
-    shake_xy = settings.pour_shake_m * facing[:2] if shakes else None
-    heights = lip_heights(held_points_world(world) - lip, turns, lip_xy, settings, shake_xy)
+    held = held_points_world(world) - lip
+    heights = lip_heights(held, turns, lip_xy, settings)
+    # The shake's reach on either side may bring the held object over the glass's rim: rise
+    # first by what that needs (at full tilt, so the stream only lengthens).
+    there = np.zeros(6)
+    there[:2] = settings.pour_shake_m * facing[:2]
+    shake_rise = 0.0
+    if shakes:
+        reach = [lip_height(held, turns[-1], lip_xy + s * there[:2], settings) for s in (1, -1)]
+        shake_rise = max(0.0, max(reach) - heights[-1])
     plan.info["lip_rise"] = float(heights[0] - heights[-1])
     plan.info["lip_xy"] = lip_xy
     # How far it tips before the hand would be in the stream: what orders the variants.
@@ -411,8 +414,9 @@ def plan_pour(
         rows.append(row)
     schedule.follow(np.array(rows))
     plan.mark("shake")
-    there = np.zeros(6)
-    there[:2] = settings.pour_shake_m * facing[:2]
+    if shake_rise > 0.0:
+        up = np.array([0.0, 0.0, shake_rise, 0.0, 0.0, 0.0])
+        schedule.move(up, travel_time(shake_rise, speed, shortest))
     for _ in range(shakes):
         schedule.move(there, settings.pour_shake_s)
         schedule.move(-2 * there, 2 * settings.pour_shake_s)
