@@ -7,7 +7,7 @@ The hand is then checked against graspsim's frame rules and measured in simulati
 (:func:`validate_gripper`); the measured figures, not any the spec claims, are stored.
 
 A user hand lives under ``$GRASPSIM_HOME/grippers/<name>/``: ``gripper.json`` (the spec as
-:func:`~graspsim.dataset.grippers.spec_to_dict` writes it, the measured figures, where it came
+:func:`~graspsim.assets.gripper_json.spec_to_dict` writes it, the measured figures, where it came
 from) and ``model/`` (the MJCF and every file it references, their paths relative to it kept).
 The folder is staged and renamed into place whole (:func:`graspsim.paths.staged_folder`).
 """
@@ -525,7 +525,7 @@ def add_user_gripper(
             palm_behind_grasp_m=0.0,
         )
         spec, figures = validate_gripper(provisional, request.palm_behind_grasp_m)
-        from graspsim.dataset.grippers import spec_to_dict
+        from graspsim.assets.gripper_json import spec_to_dict
 
         record = {
             "spec": spec_to_dict(spec),
@@ -542,7 +542,7 @@ def add_user_gripper(
 
 def load_user_gripper(name: str) -> GripperSpec | None:
     """The user hand called ``name``, or None where there is none."""
-    from graspsim.dataset.grippers import spec_from_dict
+    from graspsim.assets.gripper_json import spec_from_dict
 
     if not _name_ok(name):
         return None
