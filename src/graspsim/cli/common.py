@@ -94,7 +94,7 @@ def add_gripper_argument(parser: argparse._ActionsContainer, *, several: bool = 
 def gripper_names(given: list[str] | None, *, several: bool = False) -> tuple[str, ...] | None:
     """The hands ``--gripper`` names (None: not given), each known, none twice, none empty;
     :class:`~graspsim.errors.InputError` otherwise."""
-    from graspsim.assets.grippers import get_gripper
+    from graspsim.assets.grippers import checked_gripper_names
     from graspsim.errors import InputError
 
     if given is None:
@@ -107,12 +107,7 @@ def gripper_names(given: list[str] | None, *, several: bool = False) -> tuple[st
         raise InputError(f"--gripper {given[0]!r}: an empty gripper name")
     if len(names) > 1 and not several:
         raise InputError(f"--gripper {given[0]!r}: this command takes one hand")
-    for name in names:
-        get_gripper(name)  # unknown gripper ... (choose from ...)
-    twice = sorted({name for name in names if names.count(name) > 1})
-    if twice:
-        raise InputError(f"--gripper names {twice[0]!r} twice")
-    return tuple(names)
+    return checked_gripper_names(names, "--gripper")
 
 
 def gripper_spec(given: list[str] | None):

@@ -165,7 +165,7 @@ def _sim_config(settings: Mapping[str, Any]) -> Config:
 def resolve_grippers(value: Any) -> tuple[str, ...]:
     """The job's hands from a comma list or a list of names: each known, none twice, at least
     one (the default: TIAGo's alone)."""
-    from graspsim.assets.grippers import get_gripper
+    from graspsim.assets.grippers import checked_gripper_names
 
     if value is None:
         return DEFAULT_GRIPPERS
@@ -174,12 +174,7 @@ def resolve_grippers(value: Any) -> tuple[str, ...]:
     names = _names(value, "gripper")
     if not names:
         raise InputError(f"gripper {value!r}: an empty gripper name")
-    for name in names:
-        get_gripper(name)  # unknown gripper ... (choose from ...)
-    twice = sorted({name for name in names if names.count(name) > 1})
-    if twice:
-        raise InputError(f"gripper names {twice[0]!r} twice")
-    return tuple(names)
+    return checked_gripper_names(names)
 
 
 def _actions(value: Any) -> tuple[str, ...]:

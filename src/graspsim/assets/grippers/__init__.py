@@ -29,6 +29,17 @@ def get_gripper(name: str) -> GripperSpec:
     return spec
 
 
+def checked_gripper_names(names: list[str], label: str = "gripper") -> tuple[str, ...]:
+    """``names`` if each is a known hand and none comes twice; :class:`InputError` otherwise
+    (``label`` starts the message: the flag or key they came from)."""
+    for name in names:
+        get_gripper(name)  # unknown gripper ... (choose from ...)
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:
+        raise InputError(f"{label} names {twice[0]!r} twice")
+    return tuple(names)
+
+
 def all_grippers() -> dict[str, GripperSpec]:
     """Every hand by name: the built-in ones (``GRIPPERS``), then the user's, sorted."""
     from graspsim.assets.grippers.user import load_user_gripper, user_gripper_names
@@ -42,6 +53,7 @@ def all_grippers() -> dict[str, GripperSpec]:
 
 
 __all__ = [
+    "checked_gripper_names",
     "DEFAULT_GRIPPER",
     "GRIPPERS",
     "PANDA",
