@@ -1,6 +1,7 @@
 """A label census: what the physics says about sampled grasps on every built-in object.
 
     python experiments/label_census.py [--grasps 24] [--workers 2] [--seed 0] [--perturb K]
+    python experiments/label_census.py --gripper tiago,panda,robotiq_2f85 [--rows ROWS.json]
 
 Samples ``--grasps`` antipodal grasps of every built-in object, labels each for lift and the
 five actions (default fidelity), and writes to ``docs/labels.md`` a table of valid fractions
@@ -13,12 +14,19 @@ valid pour grasps; plates never pour. The document explains every miss (``EXPLAI
 --perturb``) and writes the section "Census under perturbation" instead: per object and action
 the nominal and the robust valid fraction, and per action how the success rates spread (how
 many grasps are borderline).
+
+``--gripper A,B,...`` samples and labels each object's grasps for each hand (the grasps are the
+hand's own: its stroke and pads decide what the sampler finds) and writes the section "Census
+per hand": the valid fractions side by side, then each hand's reasons. ``--rows FILE`` keeps
+each finished (object, hand) in a JSON file and skips those already there, so a long census
+resumes where it stopped.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import multiprocessing
 import time
 from collections import Counter, defaultdict
@@ -28,6 +36,7 @@ from pathlib import Path
 from docs_sections import write_section
 
 from graspsim.assets.families import BUILTIN_OBJECTS
+from graspsim.assets.grippers import DEFAULT_GRIPPER, checked_gripper_names, get_gripper
 from graspsim.assets.objects import get_object
 from graspsim.config import DEFAULT
 from graspsim.sampling import sample_grasps
@@ -41,6 +50,7 @@ DOC = ROOT / "docs" / "labels.md"
 TITLE = "# Labels a person would sign"
 HEADING = "## Census"
 ROBUST_HEADING = "## Census under perturbation"
+HANDS_HEADING = "## Census per hand"
 RATE_BINS = ("rate 0", "(0, 0.5)", "[0.5, 0.8)", "[0.8, 1)", "rate 1")
 POURING_FAMILIES = {"cup", "mug", "glass", "jug", "bottle", "can"}
 
@@ -68,13 +78,20 @@ EXPLAINED: dict[tuple[str, str], str] = {
 }
 
 
-def census_object(job: tuple[str, int, int, int]) -> dict:
-    """Sample and label one object's grasps: counts of (action, reason); with ``perturb`` K > 0
-    also each grasp's robust rate and verdict per action."""
-    name, count, seed, perturb = job
+# Per hand: why its census reads as it does, where a person would ask (written once the census
+# was read; see the section's text).
+HAND_EXPLAINED: dict[str, str] = {}
+HANDS_NOTES: list[str] = []
+
+
+def census_object(job: tuple[str, int, int, int, str]) -> dict:
+    """Sample and label one object's grasps by one hand: counts of (action, reason); with
+    ``perturb`` K > 0 also each grasp's robust rate and verdict per action."""
+    name, count, seed, perturb, hand = job
     record = get_object(name)
-    world = TrialWorld.build(record, DEFAULT)
-    grasps = sample_grasps(record, count, seed=seed, world=world)
+    gripper = get_gripper(hand)
+    world = TrialWorld.build(record, DEFAULT, gripper=gripper)
+    grasps = sample_grasps(record, count, seed=seed, gripper=gripper, world=world)
     perturbation = dataclasses.replace(DEFAULT.perturbation, trials=perturb, seed=seed)
     start = time.process_time()
     reasons: dict[str, Counter] = defaultdict(Counter)
@@ -93,6 +110,7 @@ def census_object(job: tuple[str, int, int, int]) -> dict:
                 robust_valid[action] += rate.valid
     return {
         "name": name,
+        "gripper": hand,
         "family": record.family,
         "grasps": len(grasps),
         "reasons": {a: dict(c) for a, c in reasons.items()},
@@ -242,6 +260,94 @@ def render(rows: list[dict], args: argparse.Namespace, wall_s: float) -> str:
     return "\n".join(lines) + "\n"
 
 
+def render_hands(rows: list[dict], hands: tuple[str, ...], args: argparse.Namespace,
+                 wall_s: float) -> str:  # fmt: skip
+    """The section of a ``--gripper`` census: each hand's valid fractions side by side, its
+    totals per action, its reasons, and the expectations read per hand."""
+    by_key = {(r["name"], r["gripper"]): r for r in rows}
+    cpu_s = sum(r["seconds"] for r in rows)
+    names = sorted({r["name"] for r in rows}, key=lambda n: (by_key[n, hands[0]]["family"], n))
+    order = " / ".join(f"`{h}`" for h in hands)
+    lines = [
+        HANDS_HEADING,
+        "",
+        f"`python experiments/label_census.py --gripper {','.join(hands)} --grasps "
+        f"{args.grasps} --workers {args.workers} --seed {args.seed}`: for each hand, "
+        f"{args.grasps} antipodal grasps of each of the {len(names)} built-in objects, sampled "
+        "for that hand (its stroke, pads and palm decide which grasps exist) and labelled for "
+        f"lift and the five actions at the default (`{DEFAULT.fidelity}`) fidelity: "
+        f"{cpu_s / 60:.0f} CPU-minutes on the 2-core development machine (the rows are kept "
+        f"with `--rows`, so a run may be resumed; this run's wall time {wall_s / 60:.1f} min). "
+        f"A cell is the share of grasps valid for that action, {order}.",
+        "",
+        "| object | family | grasps | " + " | ".join(ACTIONS) + " |",
+        "|---|---|---|" + "---|" * len(ACTIONS),
+    ]
+    totals: dict[str, Counter] = defaultdict(Counter)  # hand -> action -> valid (and "grasps")
+    valid_by_family: dict[tuple[str, str], Counter] = defaultdict(Counter)
+    for name in names:
+        cells = [" / ".join(str(by_key[name, h]["grasps"]) for h in hands)]
+        for action in ACTIONS:
+            shares = []
+            for hand in hands:
+                row = by_key[name, hand]
+                valid = row["reasons"].get(action, {}).get("ok", 0)
+                totals[hand][action] += valid
+                valid_by_family[hand, row["family"]][action] += valid
+                shares.append(f"{valid / row['grasps']:.2f}" if row["grasps"] else "–")
+            cells.append(" / ".join(shares))
+        for hand in hands:
+            totals[hand]["grasps"] += by_key[name, hand]["grasps"]
+        family = by_key[name, hands[0]]["family"]
+        lines.append(f"| {name} | {family} | " + " | ".join(cells) + " |")
+    lines += ["", "All objects together (valid grasps / grasps sampled):", ""]
+    lines += [
+        "| hand | grasps | " + " | ".join(ACTIONS) + " |",
+        "|---|---|" + "---|" * len(ACTIONS),
+    ]
+    for hand in hands:
+        n = totals[hand]["grasps"]
+        cells = [f"{totals[hand][a]} ({totals[hand][a] / n:.2f})" if n else "–" for a in ACTIONS]
+        lines.append(f"| `{hand}` | {n} | " + " | ".join(cells) + " |")
+    lines += ["", "Read as a person (the expectations of the census above, per hand):", ""]
+    for hand in hands:
+        misses = []
+        for (h, family), valid in sorted(valid_by_family.items()):
+            if h != hand:
+                continue
+            for action in ACTIONS:
+                expected = expectations(family, action)
+                if expected is not None and (valid[action] > 0) != expected:
+                    misses.append(f"{family} {'has no valid' if expected else 'has valid'} "
+                                  f"`{action}`")  # fmt: skip
+        why = HAND_EXPLAINED.get(hand, "")
+        listed = "; ".join(misses) if misses else "every expectation holds"
+        lines.append(f"- **`{hand}`**: {listed}." + (f" {why}" if why else ""))
+    for hand in hands:
+        lines += ["", f"<details><summary>Why <code>{hand}</code>'s others are invalid "
+                  "(reason: count)</summary>", ""]  # fmt: skip
+        for name in names:
+            row = by_key[name, hand]
+            parts = []
+            for action in ACTIONS:
+                counts = {r: n for r, n in row["reasons"].get(action, {}).items() if r != "ok"}
+                if counts:
+                    ordered = sorted(counts.items(), key=lambda x: -x[1])
+                    parts.append(f"{action}: " + ", ".join(f"{r} {n}" for r, n in ordered))
+            summary = "; ".join(parts) or "all valid" if row["grasps"] else "no grasp sampled"
+            lines.append(f"- **{name}**: {summary}")
+        lines += ["", "</details>"]
+    if HANDS_NOTES:
+        lines += ["", *HANDS_NOTES]
+    return "\n".join(lines) + "\n"
+
+
+def _load_rows(path: Path | None) -> list[dict]:
+    if path is None or not path.exists():
+        return []
+    return json.loads(path.read_text())
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grasps", type=int, default=24)
@@ -250,19 +356,52 @@ def main() -> None:
     parser.add_argument("--objects", default=None, help="comma list (default: every built-in)")
     parser.add_argument("--perturb", type=int, default=0, metavar="K",
                         help="also K perturbed worlds a grasp: the robust section")  # fmt: skip
+    parser.add_argument(
+        "--gripper",
+        default=None,
+        metavar="A,B,...",
+        help="the census per hand, side by side (section 'Census per hand')",
+    )
+    parser.add_argument(
+        "--rows",
+        type=Path,
+        default=None,
+        metavar="ROWS.json",
+        help="keep finished rows here and skip those already in it (resume)",
+    )
     args = parser.parse_args()
     names = args.objects.split(",") if args.objects else [s.name for s in BUILTIN_OBJECTS]
-    jobs = [(name, args.grasps, args.seed, args.perturb) for name in names]
+    hands = (
+        checked_gripper_names(args.gripper.split(","), "--gripper")
+        if args.gripper
+        else (DEFAULT_GRIPPER.name,)
+    )
+    done = _load_rows(args.rows)
+    have = {(r["name"], r["gripper"]) for r in done}
+    jobs = [
+        (name, args.grasps, args.seed, args.perturb, hand)
+        for hand in hands
+        for name in names
+        if (name, hand) not in have
+    ]
     start = time.perf_counter()
     context = multiprocessing.get_context("spawn")
+    rows = [r for r in done if r["name"] in names and r["gripper"] in hands]
     with ProcessPoolExecutor(args.workers, mp_context=context) as pool:
-        rows = []
         for row in pool.map(census_object, jobs):
             rows.append(row)
-            print(f"{row['name']}: {row['grasps']} grasps, {row['seconds']:.0f} s", flush=True)
+            if args.rows is not None:
+                done.append(row)
+                args.rows.write_text(json.dumps(done))
+            print(f"{row['name']} ({row['gripper']}): {row['grasps']} grasps, "
+                  f"{row['seconds']:.0f} s", flush=True)  # fmt: skip
     wall_s = time.perf_counter() - start
-    heading = ROBUST_HEADING if args.perturb else HEADING
-    text = (render_robust if args.perturb else render)(rows, args, wall_s)
+    if args.gripper:
+        heading, text = HANDS_HEADING, render_hands(rows, hands, args, wall_s)
+    elif args.perturb:
+        heading, text = ROBUST_HEADING, render_robust(rows, args, wall_s)
+    else:
+        heading, text = HEADING, render(rows, args, wall_s)
     if args.objects:
         print(text)
     else:
