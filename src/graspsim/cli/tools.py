@@ -72,8 +72,22 @@ def cmd_gripper(args: argparse.Namespace) -> int:
             )
         return 0
     spec = DEFAULT_GRIPPER if args.gripper is None else get_gripper(args.gripper)
-    print_figures(measure_gripper(spec), args.json)
+    print_figures(_rounded(measure_gripper(spec)), args.json)
     return 0
+
+
+def _rounded(figures: dict) -> dict:
+    """Measured figures to what the measurement resolves (0.01 mm, 0.01 N): the last digits
+    of a settled simulation are the solver's, not the hand's."""
+
+    def keep(value):
+        if isinstance(value, float):
+            return round(value, 5 if abs(value) < 1 else 2)
+        if isinstance(value, list):
+            return [keep(v) for v in value]
+        return value
+
+    return {key: keep(value) for key, value in figures.items()}
 
 
 def cmd_gripper_add(args: argparse.Namespace) -> int:
