@@ -19,7 +19,7 @@ PACKAGE = Path(graspsim.__file__).parent
 LAYERS = (
     ("errors", "frames", "paths", "config", "__init__"),
     ("assets",),
-    ("scene", "render"),
+    ("scene", "render", "views"),
     ("sampling",),
     ("sim",),
     ("dataset",),

@@ -1,0 +1,62 @@
+"""``graspsim observe``: one RGB-D view of an object, the way the robot would see it."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from graspsim.cli.common import add_command, stderr_console
+
+
+def cmd_observe(args: argparse.Namespace) -> int:
+    from graspsim.assets.objects import get_object
+    from graspsim.errors import InputError
+    from graspsim.views.cameras import CAMERA_NAMES, parse_image_size
+    from graspsim.views.noise import noise_model
+    from graspsim.views.observe import observe, save_view
+
+    # Every check before any work: bad input writes nothing.
+    size = parse_image_size(args.image_size)
+    if args.camera not in CAMERA_NAMES:
+        raise InputError(f"unknown camera {args.camera!r}: one of {', '.join(CAMERA_NAMES)}")
+    noise_model(args.depth_noise)
+    if args.seed < 0:
+        raise InputError(f"--seed must be >= 0, got {args.seed}")
+    output = Path(args.output)
+    if output.is_dir():
+        raise InputError(f"{output}: is a folder, give a file name (view.npz)")
+    record = get_object(args.object)
+    label = f"rendering {record.name} from the {args.camera} camera at {size[0]}x{size[1]}"
+    with stderr_console().status(label):
+        arrays = observe(
+            record, camera=args.camera, seed=args.seed, depth_noise=args.depth_noise,
+            image_size=size, props=not args.no_props,
+        )  # fmt: skip
+        save_view(output, arrays)
+    seen = int((arrays["segmentation"] == 1).sum())
+    print(f"wrote {output}: {args.camera} view of {record.name}, {seen} object pixels")
+    return 0
+
+
+def register(commands: argparse._SubParsersAction) -> None:
+    observe = add_command(
+        commands, "observe",
+        "render one RGB-D view of an object standing where its labels are simulated",
+        "graspsim observe coke_can --camera head --depth-noise default -o view.npz",
+    )  # fmt: skip
+    observe.add_argument("object")
+    observe.add_argument(
+        "--camera", default="head",
+        help="head: the TIAGo's head RGB-D camera at the table (default); shell: a seeded "
+        "viewpoint 0.4 to 1.2 m away, 20 to 80 deg up, looking at the object",
+    )  # fmt: skip
+    observe.add_argument("--seed", type=int, default=0, help="the shell camera's and the noise's")
+    observe.add_argument(
+        "--depth-noise", default="none",
+        help="none (default) or default: Nguyen et al. 2012's Kinect axial + lateral noise with "
+        "dropout at depth edges (docs/views.md)",
+    )  # fmt: skip
+    observe.add_argument("--image-size", default="640x480", metavar="WxH")
+    observe.add_argument("--no-props", action="store_true", help="hide the bin and the glass")
+    observe.add_argument("-o", "--output", required=True, help="the view .npz to write")
+    observe.set_defaults(run=cmd_observe)
