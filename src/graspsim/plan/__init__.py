@@ -2,6 +2,8 @@
 
 One concept per module, in the order a grasp meets them:
 
+- :mod:`~graspsim.plan.world`: the arm world with any parallel gripper on the wrist flange,
+  and the ready pose it starts from;
 - :mod:`~graspsim.plan.goals`: ``T_world_grasp = T_world_object @ T_object_grasp``, the
   pre-grasp along -approach;
 - :mod:`~graspsim.plan.arm`: the planning group (torso + 7 arm joints), its limits;

@@ -31,7 +31,8 @@ VELOCITY_LIMITS: dict[str, float] = {
     **{name: 2.0 for name in robot.ARM_JOINTS[4:]},
 }
 HOME = np.array([robot.HOME_QPOS[name] for name in GROUP])
-READY = np.array([READY_QPOS[name] for name in GROUP])  # where every plan starts
+# Where every plan starts with the PAL gripper (another hand: graspsim.plan.world.ready_pose).
+READY = np.array([READY_QPOS[name] for name in GROUP])
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from graspsim.assets.grippers import DEFAULT_GRIPPER, GripperSpec
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import DEFAULT, Config
 from graspsim.errors import InputError
@@ -50,10 +51,13 @@ class Candidate:
 
 
 class FloatingLabels:
-    """The floating gripper's labels of grasps of one object, simulated once each."""
+    """The floating ``gripper``'s labels of grasps of one object, simulated once each (the
+    hand the arm carries: its grasps are sampled, and verified, for that hand)."""
 
-    def __init__(self, record: ObjectRecord, config: Config = DEFAULT) -> None:
-        self.record, self.config = record, config
+    def __init__(
+        self, record: ObjectRecord, config: Config = DEFAULT, gripper: GripperSpec = DEFAULT_GRIPPER
+    ) -> None:
+        self.record, self.config, self.gripper = record, config, gripper
         self._world: TrialWorld | None = None
         self._cache: dict[tuple[bytes, str], LabelResult] = {}
         self._confirmed: dict[tuple[bytes, str, Hashable], ActionResult] = {}
@@ -61,7 +65,7 @@ class FloatingLabels:
     @property
     def world(self) -> TrialWorld:
         if self._world is None:
-            self._world = TrialWorld.build(self.record, self.config)
+            self._world = TrialWorld.build(self.record, self.config, gripper=self.gripper)
         return self._world
 
     def label(self, pose: np.ndarray, action: str) -> LabelResult:

@@ -30,8 +30,10 @@ from typing import Any
 
 import numpy as np
 
+from graspsim.assets.grippers import DEFAULT_GRIPPER, GripperSpec
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import DEFAULT, Config
+from graspsim.errors import InputError
 from graspsim.frames import normalize_pose7
 from graspsim.plan.choose import (
     Candidate,
@@ -43,6 +45,7 @@ from graspsim.plan.choose import (
 from graspsim.plan.errors import PlanningError
 from graspsim.plan.planner import ActionVariant, ArmPlanner, GraspPlan, PlannerSettings
 from graspsim.plan.rollout import ExecutionResult, run_plan
+from graspsim.plan.world import GripperArmWorld
 from graspsim.sampling import rng_for
 from graspsim.scene.arm_world import BASE_POSITION, ArmWorld
 from graspsim.sim.actions import check_action
@@ -67,17 +70,27 @@ class CandidateSource:
 @dataclass
 class ArmScene:
     """The compiled worlds of one object at the table, reusable across executions: the arm's
-    and the floating gripper's (which verifies sampled grasps)."""
+    and the floating gripper's (which verifies sampled grasps), both with the same hand."""
 
     world: ArmWorld
     labels: FloatingLabels
 
+    @property
+    def gripper(self) -> GripperSpec:
+        return self.world.gripper
+
     @classmethod
     def build(
-        cls, record: ObjectRecord, config: Config = DEFAULT, object_yaw_rad: float = 0.0
+        cls,
+        record: ObjectRecord,
+        config: Config = DEFAULT,
+        object_yaw_rad: float = 0.0,
+        gripper: GripperSpec = DEFAULT_GRIPPER,
     ) -> ArmScene:
-        world = ArmWorld.build(record, config, object_yaw_rad=object_yaw_rad)
-        return cls(world, FloatingLabels(record, config))
+        world = GripperArmWorld.build(
+            record, config, gripper=gripper, object_yaw_rad=object_yaw_rad
+        )
+        return cls(world, FloatingLabels(record, config, gripper))
 
 
 def _rounded(values: np.ndarray, digits: int = 6) -> list[float]:
@@ -126,6 +139,7 @@ class ExecuteReport:
     action: str
     object_yaw_rad: float
     attempts: list[Attempt]
+    gripper: str = DEFAULT_GRIPPER.name  # the hand on the wrist flange
     executed: tuple[Attempt, GraspPlan, ExecutionResult] | None = None
     no_opening: bool = False  # a pour of an object with nothing to pour from
     video: str | None = None  # nothing is filmed when no candidate could be carried out
@@ -165,6 +179,7 @@ class ExecuteReport:
             "object": self.object_name,
             "action": self.action,
             "object_yaw_rad": round(self.object_yaw_rad, 6),
+            "gripper": self.gripper,
             "success": self.success,
             "reason": self.reason,
             "grasp": self.grasp,
@@ -253,23 +268,29 @@ def execute(
     object_yaw_rad: float = 0.0,
     settings: PlannerSettings | None = None,
     scene: ArmScene | None = None,
+    gripper: GripperSpec | None = None,
 ) -> ExecuteReport:
     """Grasp ``record`` with the arm and carry out ``action`` (see the module docstring).
 
+    ``gripper`` is the hand on the wrist flange (default TIAGo's PAL gripper; a ``scene``
+    given brings its own, and a different ``gripper`` with it is an :class:`InputError`);
     ``object_yaw_rad`` turns the object at its spot; ``scene`` may be passed in to reuse the
     compiled worlds across calls (experiments); ``settings`` tune the planner.
     """
     check_action(action)
+    if scene is not None and gripper is not None and scene.gripper.name != gripper.name:
+        raise InputError(f"the scene holds {scene.gripper.name!r}, not {gripper.name!r}")
+    hand = scene.gripper if scene is not None else gripper or DEFAULT_GRIPPER
     source = candidates or CandidateSource()
     if action == "pour" and record.opening is None:  # the object's, whatever the grasp
-        return ExecuteReport(record.name, action, object_yaw_rad, [], no_opening=True)
-    scene = scene or ArmScene.build(record, config, object_yaw_rad)
+        return ExecuteReport(record.name, action, object_yaw_rad, [], hand.name, no_opening=True)
+    scene = scene or ArmScene.build(record, config, object_yaw_rad, hand)
     world = scene.world
     pool = _candidates(source, scene, action, seed)
     planner = ArmPlanner(world, rng_for(seed, record.name, 8), settings)
     recorder = _video_recorder(world) if video is not None else None
     on_tick = None if recorder is None else (lambda w: recorder.on_tick(w.data))
-    report = ExecuteReport(record.name, action, object_yaw_rad, [])
+    report = ExecuteReport(record.name, action, object_yaw_rad, [], hand.name)
     try:
         for candidate in pool:
             attempt = Attempt(candidate)

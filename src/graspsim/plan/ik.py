@@ -54,11 +54,15 @@ import mujoco
 import numpy as np
 
 from graspsim.assets import robot
+from graspsim.assets.grippers import DEFAULT_GRIPPER, PREFIX, GripperSpec
 from graspsim.plan.arm import GROUP, HOME, ArmGroup
 from graspsim.plan.errors import ArmCollision, Unreachable
 from graspsim.scene.arm_world import ROBOT
 
-SITE = ROBOT + robot.GRASP_SITE
+
+def grasp_site_name(gripper: GripperSpec) -> str:
+    """The hand's grasp site in the arm's models: ``tiago/gripper/<grasp_site>``."""
+    return ROBOT + PREFIX + gripper.grasp_site
 
 
 @dataclass(frozen=True)
@@ -105,23 +109,33 @@ def pose_error(pose: np.ndarray, target: np.ndarray) -> tuple[float, float]:
 class ArmIK:
     """mink IK of the grasp site over the group, on the robot-alone model."""
 
-    def __init__(self, robot_model: mujoco.MjModel, settings: IKSettings | None = None) -> None:
-        """``robot_model``: the kinematic model (kitchen + robot, no free bodies)."""
+    def __init__(
+        self,
+        robot_model: mujoco.MjModel,
+        settings: IKSettings | None = None,
+        gripper: GripperSpec = DEFAULT_GRIPPER,
+    ) -> None:
+        """``robot_model``: the kinematic model (kitchen + robot with ``gripper``, no free
+        bodies); the frame task is ``gripper``'s grasp site."""
         self.settings = settings or IKSettings()
         self.model = robot_model
+        self.gripper = gripper
+        self.site = grasp_site_name(gripper)
         self.group = ArmGroup.of(robot_model)
         self.configuration = mink.Configuration(robot_model)
         self._q = self.configuration.q.copy()  # full qpos: the fingers stay where they are
         self._q[self.group.qpos] = HOME
         self.frame = mink.FrameTask(
-            SITE,
+            self.site,
             "site",
             position_cost=1.0,
             orientation_cost=1.0,
             lm_damping=self.settings.frame_damping,
         )
         self.posture = mink.PostureTask(robot_model, cost=self.settings.posture_cost)
-        self._wrist_offset, self._shoulder, self._reach = _reach_bound(robot_model, self.group)
+        self._wrist_offset, self._shoulder, self._reach = _reach_bound(
+            robot_model, self.group, self.site
+        )
         self.steps = 0  # QP solves so far (the unit of IK work, whatever the machine)
         velocities = {
             ROBOT + name: float(v) for name, v in zip(GROUP, self.group.velocity, strict=True)
@@ -131,7 +145,7 @@ class ArmIK:
             mink.VelocityLimit(robot_model, velocities),
             mink.CollisionAvoidanceLimit(
                 robot_model,
-                [(_arm_link_geoms(robot_model), _obstacle_geoms(robot_model))],
+                [(_arm_link_geoms(robot_model, gripper), _obstacle_geoms(robot_model))],
                 minimum_distance_from_collisions=self.settings.collision_margin_m,
                 collision_detection_distance=self.settings.collision_detection_m,
             ),
@@ -145,11 +159,11 @@ class ArmIK:
     def pose(self, q: np.ndarray) -> np.ndarray:
         """4x4 world pose of the grasp site at ``q`` (forward kinematics)."""
         self.configuration.update(self._full(q))
-        return self.configuration.get_transform_frame_to_world(SITE, "site").as_matrix()
+        return self.configuration.get_transform_frame_to_world(self.site, "site").as_matrix()
 
     def current_pose(self) -> np.ndarray:
         """4x4 world pose of the grasp site at the configuration the last call left."""
-        return self.configuration.get_transform_frame_to_world(SITE, "site").as_matrix()
+        return self.configuration.get_transform_frame_to_world(self.site, "site").as_matrix()
 
     def within_reach(self, target: np.ndarray) -> bool:
         """The link-length bound of the module docstring (necessary, not sufficient)."""
@@ -284,10 +298,10 @@ def _geoms_under(model: mujoco.MjModel, root: str) -> list[int]:
     return [g for g in range(model.ngeom) if inside[model.geom_bodyid[g]] and model.geom_contype[g]]
 
 
-def _arm_link_geoms(model: mujoco.MjModel) -> list[int]:
-    """The arm links' collision geoms (arm_1 to arm_7, not the gripper)."""
-    gripper = set(_geoms_under(model, ROBOT + robot.GRIPPER_PREFIX + "gripper_link"))
-    return [g for g in _geoms_under(model, ROBOT + "arm_1_link") if g not in gripper]
+def _arm_link_geoms(model: mujoco.MjModel, gripper: GripperSpec) -> list[int]:
+    """The arm links' collision geoms (arm_1 to arm_7, not the hand: its flange's subtree)."""
+    hand = set(_geoms_under(model, ROBOT + PREFIX + robot.hand_root_body(gripper)))
+    return [g for g in _geoms_under(model, ROBOT + "arm_1_link") if g not in hand]
 
 
 def _obstacle_geoms(model: mujoco.MjModel) -> list[int]:
@@ -298,12 +312,13 @@ def _obstacle_geoms(model: mujoco.MjModel) -> list[int]:
 
 
 def _reach_bound(
-    model: mujoco.MjModel, group: ArmGroup
+    model: mujoco.MjModel, group: ArmGroup, site_name: str
 ) -> tuple[float, tuple[np.ndarray, np.ndarray], float]:
-    """(grasp site's distance along arm_7's z, shoulder at torso low/high, arm_1 -> arm_7 reach)."""
+    """(grasp site's distance along arm_7's z, shoulder at torso low/high, arm_1 -> arm_7 reach):
+    the distance is the hand's (its flange 0.0766 m out, plus the flange-to-grasp offset)."""
     data = mujoco.MjData(model)
     body = lambda name: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, ROBOT + name)  # noqa: E731
-    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, SITE)
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site_name)
     shoulders = []
     for torso in (group.lower[0], group.upper[0]):
         q = HOME.copy()

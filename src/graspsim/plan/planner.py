@@ -54,7 +54,7 @@ import mujoco
 import numpy as np
 
 from graspsim.frames import invert_transform, matrix_to_pose7, quat_xyzw_to_wxyz
-from graspsim.plan.arm import READY, ArmGroup
+from graspsim.plan.arm import ArmGroup
 from graspsim.plan.collision import CollisionChecker
 from graspsim.plan.errors import ArmCollision, PlanningError, Unreachable
 from graspsim.plan.glass_side import QUARTERS, plan_pour_from, turn_name
@@ -64,6 +64,7 @@ from graspsim.plan.retime import stretch
 from graspsim.plan.rrt import JointPath, RRTSettings, plan_path
 from graspsim.plan.track import TrackedSchedule, hold_ends, track_schedule
 from graspsim.plan.trajectory import Trajectory, time_parameterize
+from graspsim.plan.world import ready_configuration
 from graspsim.sampling.width import closing_width
 from graspsim.scene.arm_world import ArmWorld
 from graspsim.sim.actions import ACTIONS
@@ -188,10 +189,10 @@ class ArmPlanner:
         self.world = world
         self.rng = rng
         self.settings = settings or PlannerSettings()
-        self.ik = ArmIK(world.kinematic_model, self.settings.ik)
+        self.ik = ArmIK(world.kinematic_model, self.settings.ik, world.gripper)
         self.checker = CollisionChecker(world)
         self.group = ArmGroup.of(world.model)
-        self.start_q = READY.copy()
+        self.start_q = ready_configuration(world)  # the hand's ready pose
         self.stats = PlanningStats()
         self.recent: list[np.ndarray] = []  # pre-grasps of the last grasps planned: seeds
 
@@ -235,7 +236,9 @@ class ArmPlanner:
         width, _ = closing_width(
             world.record.mesh, pose7, world.gripper.max_opening_m, resolution_m=2e-3
         )
-        d.qpos[world.finger_qpos] = width / 2
+        slides = world.model.jnt_type[_finger_joints(world)] == mujoco.mjtJoint.mjJNT_SLIDE
+        if slides.all():  # a slide hand's finger position is half the gap; a linkage stays open
+            d.qpos[world.finger_qpos] = width / 2
         d.qpos[world.object_qpos] = _pose_qpos(object_world)
         mujoco.mj_kinematics(world.model, d)
         return LiftResult(
@@ -360,6 +363,11 @@ class ArmPlanner:
             action_variants=variants,
             stats=self.stats,
         )
+
+
+def _finger_joints(world: ArmWorld) -> np.ndarray:
+    """The joint ids of the hand's finger joints (the joints at ``world.finger_qpos``)."""
+    return np.flatnonzero(np.isin(world.model.jnt_qposadr, world.finger_qpos))
 
 
 def _pose_qpos(transform: np.ndarray) -> np.ndarray:
