@@ -56,7 +56,10 @@ def register(commands: argparse._SubParsersAction) -> None:
         help="none (default) or default: Nguyen et al. 2012's Kinect axial + lateral noise with "
         "dropout at depth edges (docs/views.md)",
     )  # fmt: skip
-    observe.add_argument("--image-size", default="640x480", metavar="WxH")
+    observe.add_argument(
+        "--image-size", default="640x480", metavar="WxH",
+        help="default 640x480 (the sensor's; the vertical field of view stays 45 deg)",
+    )  # fmt: skip
     observe.add_argument("--no-props", action="store_true", help="hide the bin and the glass")
     observe.add_argument("-o", "--output", required=True, help="the view .npz to write")
     observe.set_defaults(run=cmd_observe)

@@ -330,6 +330,70 @@ class Dataset:
         ``TrialWorld.build`` on a machine that never had the object."""
         return self.object_of(key).materialize()
 
+    # ------------------------------------------------------------------ views
+
+    @property
+    def has_views(self) -> bool:
+        """Whether the file holds RGB-D views (a job with ``views = K``)."""
+        with self._file() as f:
+            return schema.VIEWS in f
+
+    def view_count(self, key: int | str) -> int:
+        """How many views the file holds of an object (0 without views)."""
+        index = self._object_index(key)
+        with self._file() as f:
+            path = schema.view_path(index, "depth")
+            return int(f[path].shape[0]) if path in f else 0
+
+    def _object_index(self, key: int | str) -> int:
+        return self.objects.index(self.object_of(key))
+
+    def view(self, key: int | str, view: int) -> dict[str, Any]:
+        """View ``view`` of an object (index or name) with the keys of an ``observe`` npz:
+        ``rgb``, ``depth``, ``segmentation``, ``segmentation_ids`` (JSON), ``intrinsics``,
+        ``T_world_camera``, ``T_world_object``, ``table_height_m``, ``camera``."""
+        index = self._object_index(key)
+        count = self.view_count(index)
+        if count == 0:
+            raise InputError(
+                f"{self.path} has no views of {self.objects[index].name!r}: generate it with "
+                "views = K (--views K)"
+            )
+        if not 0 <= int(view) < count:
+            raise InputError(f"view {view} out of range (0..{count - 1})")
+        with self._file() as f:
+            group = f[schema.view_path(index)]
+            arrays: dict[str, Any] = {name: group[name][int(view)] for name in schema.VIEW_ARRAYS}
+            arrays["segmentation_ids"] = str(group["segmentation"].attrs[schema.SEGMENT_IDS_ATTR])
+            arrays["T_world_object"] = group["T_world_object"][()]
+            arrays["table_height_m"] = float(group.attrs["table_height_m"])
+            arrays["camera"] = json.loads(group.attrs["cameras"])[int(view)]
+        return arrays
+
+    def point_cloud(
+        self, key: int | str, view: int, frame: str = "camera", segment: str | None = "object"
+    ) -> np.ndarray:
+        """View ``view`` of an object back-projected into points (N, 3) in ``frame`` ("camera",
+        "world" or "object"), only ``segment``'s pixels ("object", "table", ...; None: all)."""
+        from graspsim.views.cloud import view_point_cloud
+
+        try:
+            return view_point_cloud(self.view(key, view), frame=frame, segment=segment)
+        except ValueError as exc:
+            raise InputError(str(exc)) from None
+
+    def grasps_in_camera(self, key: int | str, view: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(rows, T_camera_grasp)``: the object's grasps (their rows in the file) as (N, 4, 4)
+        frames in view ``view``'s camera frame (OpenCV axes)."""
+        from graspsim.views.cloud import grasps_in_camera
+
+        arrays = self.view(key, view)
+        rows = np.flatnonzero(self.object_index == self._object_index(key))
+        frames = grasps_in_camera(
+            self.poses[rows], arrays["T_world_object"], arrays["T_world_camera"]
+        )
+        return rows, frames
+
     # ------------------------------------------------------------------ tables
 
     def to_frame(self) -> Any:  # a pandas DataFrame (pandas is imported on use)

@@ -143,3 +143,21 @@ def _number(value: Any) -> float:
     if value is None or not isinstance(value, bool | int | float):
         return math.nan
     return float(value)
+
+
+# Views (``generate`` with ``views = K``): RGB-D renders of each object where its labels were
+# simulated (graspsim.views; docs/dataset.md, docs/views.md). Under ``views/<object index>``:
+# ``rgb`` (K, H, W, 3) uint8, ``depth`` (K, H, W) float32 metres along the optical axis (0:
+# nothing seen), ``segmentation`` (K, H, W) int16 (attribute ``ids``: JSON class ids),
+# ``intrinsics`` (K, 3, 3), ``T_world_camera`` (K, 4, 4, OpenCV axes), ``T_world_object`` (4, 4);
+# attributes ``cameras`` (JSON list: head, shell, ...), ``table_height_m``, ``depth_noise``.
+# A file without views has no ``views`` group (older readers ignore it: no version bump).
+VIEWS = "views"
+VIEW_ARRAYS = ("rgb", "depth", "segmentation", "intrinsics", "T_world_camera")
+SEGMENT_IDS_ATTR = "ids"
+
+
+def view_path(object_index: int, array: str | None = None) -> str:
+    """Object ``object_index``'s views group, or one of its arrays."""
+    base = f"{VIEWS}/{object_index}"
+    return base if array is None else f"{base}/{array}"

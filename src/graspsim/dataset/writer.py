@@ -114,6 +114,24 @@ class _Block:
         self.rows = 0
 
 
+def _write_views(f: h5py.File, views: Sequence[tuple[int, Path]]) -> None:
+    """Each object's committed views npz (``graspsim.generate.views``) under ``views/<i>``:
+    one chunk per image, compressed."""
+    for index, path in views:
+        with np.load(path, allow_pickle=False) as stored:
+            group = f.create_group(schema.view_path(index))
+            for name in schema.VIEW_ARRAYS:
+                data = stored[name]
+                group.create_dataset(
+                    name, data=data, chunks=(1, *data.shape[1:]), **schema.COMPRESSION
+                )
+            group["T_world_object"] = stored["T_world_object"]
+            group["segmentation"].attrs[schema.SEGMENT_IDS_ATTR] = str(stored["segmentation_ids"])
+            group.attrs["cameras"] = str(stored["cameras"])
+            group.attrs["table_height_m"] = float(stored["table_height_m"])
+            group.attrs["depth_noise"] = str(stored["depth_noise"])
+
+
 def _triple(unit: tuple[int, Path] | tuple[int, int, Path]) -> tuple[int, int, Path]:
     """``(object index, gripper index, path)``; a pair is the default hand's (index 0)."""
     *indices, path = unit
@@ -128,11 +146,13 @@ def write_dataset(
     objects: Sequence[StoredObject],
     units: Sequence[tuple[int, Path] | tuple[int, int, Path]],
     grippers: Sequence[StoredGripper] | None = None,
+    views: Sequence[tuple[int, Path]] | None = None,
 ) -> int:
     """Merge unit files ``(object index, path)`` or ``(object index, gripper index, path)``, in
     the given order, into the HDF5 file ``out``. ``grippers``: the file's hand table, and each
     grasp's row in it (``grasps/gripper_index``); None writes neither (a file of TIAGo's alone,
-    as before hands were stored).
+    as before hands were stored). ``views``: ``(object index, npz)`` of each object's committed
+    views, stored under ``views/<object index>`` (None: a file without views).
 
     The file is written beside ``out`` under a temporary name, fsynced and renamed over ``out``:
     a crash during the merge leaves the old ``out`` (or none) and the unit files intact. Returns
@@ -167,6 +187,8 @@ def write_dataset(
             _write_objects(f, objects)
             if grippers is not None:
                 _write_grippers(f, grippers)
+            if views:
+                _write_views(f, views)
             sampler_dtype = f"S{max(len(s) for s in schema.SAMPLERS)}"
             columns = {
                 schema.POSE: _create(f, schema.POSE, (total, 7), np.float64),

@@ -171,6 +171,16 @@ def run(
         missing = [unit.key for unit in units if not store.path(unit.key).is_file()]
         if missing:
             raise GraspsimError(f"work units missing after the run: {', '.join(missing[:5])}")
+        views = None
+        if job.views is not None and job.views.count:
+            from graspsim.generate.views import commit_views
+
+            # In this process, after the labels: the worlds are those the labels came from
+            # (materialized records, the job's config), rebuilt once per object.
+            records = {name: stored.materialize() for name, stored in objects.items()}
+            views = commit_views(
+                store.dir / "views", records, job.objects, job.config, job.views, job.seed
+            )
         attrs = {
             "format_version": schema.format_version_for(job.grippers),
             "graspsim_version": graspsim.__version__,
@@ -183,6 +193,7 @@ def run(
             objects=[objects[name] for name in job.objects],
             units=[(u.object_index, u.gripper_index, store.path(u.key)) for u in units],
             grippers=[StoredGripper.from_spec(get_gripper(name)) for name in job.grippers],
+            views=views,
         )  # fmt: skip
     store.remove()
     return _summary(

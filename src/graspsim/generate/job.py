@@ -17,12 +17,15 @@ import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from graspsim.config import DEFAULT, Config
 from graspsim.generate.grasps_file import GivenGrasps
+
+if TYPE_CHECKING:
+    from graspsim.generate.views import ViewSettings
 
 GENERATE_SAMPLERS = ("antipodal", "uniform", "mixed")
 BACKENDS = ("local", "ray")
@@ -75,10 +78,13 @@ class Job:
     given: Mapping[str, GivenGrasps] | None = field(default=None, repr=False)
     grasps_sha256: str | None = None
     grippers: tuple[str, ...] = DEFAULT_GRIPPERS  # the hands, each labels every object
+    views: ViewSettings | None = None  # RGB-D views of each object (None or count 0: none)
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"job": {...}, "sim": Config.to_dict()}``: everything that decides the labels."""
-        job = {
+        """``{"job": {...}, "sim": Config.to_dict()}``: everything that decides the labels
+        (and the views, where the job renders any: a job without views records none, as a
+        file made before views)."""
+        job: dict[str, Any] = {
             "objects": list(self.objects),
             "actions": list(self.actions),
             "sampler": self.sampler,
@@ -89,6 +95,8 @@ class Job:
             "grasps_sha256": self.grasps_sha256,
             "grippers": list(self.grippers),
         }
+        if self.views is not None and self.views.count:
+            job["views"] = self.views.to_dict()
         return {"job": job, "sim": self.config.to_dict()}
 
     def units(self) -> list[Unit]:

@@ -28,11 +28,12 @@ from graspsim.generate.job import (
     Job,
     RunOptions,
 )
+from graspsim.generate.views import ViewSettings
 
 JOB_KEYS = frozenset({
     "objects", "grasps_per_object", "sampler", "uniform_share", "grasps", "actions", "seed",
     "chunk_size", "fidelity", "config", "perturb", "perturb_seed", "perturb_max", "perturb_full",
-    "gripper",
+    "gripper", "views", "image_size", "depth_noise", "view_props",
 })  # fmt: skip
 # The most perturbed worlds a grasp unless perturb_max (--perturb-max) raises it.
 PERTURB_MAX = 64
@@ -200,8 +201,9 @@ def job_from_settings(settings: Mapping[str, Any]) -> Job:
     actions = _actions(settings.get("actions", "all"))
     tokens = _names(settings["objects"], "objects") if "objects" in settings else None
     grippers = resolve_grippers(settings.get("gripper"))
+    views = ViewSettings.from_settings(settings)
     common = {"actions": actions, "uniform_share": share, "seed": seed, "chunk_size": chunk,
-              "config": config, "grippers": grippers}  # fmt: skip
+              "config": config, "grippers": grippers, "views": views}  # fmt: skip
 
     grasps_file = settings.get("grasps")
     if grasps_file is not None:

@@ -75,6 +75,24 @@ def point_cloud(
     return _transform(points, np.linalg.inv(np.asarray(T_world_object, dtype=np.float64)))
 
 
+def grasps_in_camera(
+    poses7: np.ndarray, T_world_object: np.ndarray, T_world_camera: np.ndarray
+) -> np.ndarray:
+    """Grasp frames (N, 4, 4) in a view's camera frame (OpenCV axes) from grasp poses (N, 7) in
+    the object frame: ``T_camera_grasp = T_world_camera^-1 @ T_world_object @ T_object_grasp``."""
+    from scipy.spatial.transform import Rotation
+
+    poses7 = np.asarray(poses7, dtype=np.float64).reshape(-1, 7)
+    T_object_grasp = np.tile(np.eye(4), (len(poses7), 1, 1))
+    if len(poses7):
+        T_object_grasp[:, :3, :3] = Rotation.from_quat(poses7[:, 3:]).as_matrix()
+    T_object_grasp[:, :3, 3] = poses7[:, :3]
+    T_camera_object = np.linalg.inv(np.asarray(T_world_camera, dtype=np.float64)) @ np.asarray(
+        T_world_object, dtype=np.float64
+    )
+    return T_camera_object @ T_object_grasp
+
+
 def segment_ids(view: Mapping[str, Any]) -> dict[str, int]:
     """The class ids of a stored view (its ``segmentation_ids`` JSON)."""
     raw = view["segmentation_ids"]
@@ -101,4 +119,11 @@ def view_point_cloud(
     )  # fmt: skip
 
 
-__all__ = ["FRAMES", "back_project", "point_cloud", "segment_ids", "view_point_cloud"]
+__all__ = [
+    "FRAMES",
+    "back_project",
+    "grasps_in_camera",
+    "point_cloud",
+    "segment_ids",
+    "view_point_cloud",
+]
