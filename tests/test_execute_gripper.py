@@ -15,10 +15,9 @@ from graspsim.assets.mjcf_compile import compile_mjcf, element_id
 from graspsim.assets.objects import get_object
 from graspsim.cli import main
 from graspsim.plan import execute as execute_module
-from graspsim.plan.arm import GROUP, READY, ArmGroup
+from graspsim.plan.arm import GROUP, READY, ArmGroup, ready_configuration
 from graspsim.plan.execute import ArmScene, CandidateSource, ExecuteReport, execute
-from graspsim.plan.world import GripperArmWorld, kinematic_model, ready_pose
-from graspsim.scene.arm_world import ArmWorld
+from graspsim.scene.arm_world import HAND, ArmWorld, kinematic_model, ready_pose
 from graspsim.sim.judge import HELD_REASONS
 
 # A side grasp of the coke can (object frame) that the arm carries out with the 2F-85 for
@@ -68,16 +67,28 @@ def test_the_2f85_sits_on_the_wrist_flange_fingers_out():
     assert _hand_mass(pal, TIAGO) == pytest.approx(2 * 0.107001 + 1e-4, abs=1e-6)
 
 
-def test_tiago_default_world_is_unchanged():
-    record = get_object("coke_can")
-    old = ArmWorld.build(record, contents=False)
-    new = GripperArmWorld.build(record, gripper=TIAGO, contents=False)
-    for field in MODEL_FIELDS:
-        np.testing.assert_array_equal(getattr(new.model, field), getattr(old.model, field))
-    np.testing.assert_array_equal(new.start_state, old.start_state)
-    np.testing.assert_array_equal(new.ready_q, READY)
-    np.testing.assert_array_equal(new.is_gripper_geom, old.is_gripper_geom)
-    np.testing.assert_array_equal(new.is_arm_geom, old.is_arm_geom)
+def test_tiago_default_world_keeps_its_ready_pose_and_hand():
+    world = ArmWorld.build(get_object("coke_can"), contents=False)
+    assert world.gripper is TIAGO
+    np.testing.assert_array_equal(ready_configuration(world), READY)
+    m = world.model
+    hand = element_id(m, mujoco.mjtObj.mjOBJ_BODY, HAND + "gripper_link")
+    under = {b for b in range(m.nbody) if _under(m, b, hand)}
+    collides = (m.geom_contype > 0) | (m.geom_conaffinity > 0)
+    expected = np.isin(m.geom_bodyid, sorted(under)) & collides
+    np.testing.assert_array_equal(world.is_gripper_geom & collides, expected)
+    assert not (world.is_arm_geom & world.is_gripper_geom).any()
+    # The fingers start open at the PAL gripper's open ctrl.
+    world.set_state(world.start_state)
+    np.testing.assert_allclose(world.data.qpos[world.finger_qpos], TIAGO.open_ctrl, atol=2e-3)
+
+
+def _under(model: mujoco.MjModel, body: int, root: int) -> bool:
+    while body > 0:
+        if body == root:
+            return True
+        body = model.body_parentid[body]
+    return False
 
 
 def test_a_hand_in_the_forearm_at_ready_starts_unbent():
@@ -93,11 +104,12 @@ def test_a_hand_in_the_forearm_at_ready_starts_unbent():
         return [(model.geom(c.geom1).name, model.geom(c.geom2).name) for c in data.contact]
 
     assert ("tiago/arm_5_capsule", "tiago/gripper/housing") in contacts(READY)
-    q = ready_pose(model)
+    q = np.array([ready_pose(model)[name] for name in GROUP])
     assert contacts(q) == []
     moved = np.flatnonzero(q != READY)
     assert [GROUP[i] for i in moved] == ["arm_6_joint"] and abs(q[moved[0]]) < abs(READY[moved[0]])
-    np.testing.assert_array_equal(ready_pose(kinematic_model(gripper=ROBOTIQ_2F85)), READY)
+    robotiq = ready_pose(kinematic_model(gripper=ROBOTIQ_2F85))
+    np.testing.assert_array_equal([robotiq[name] for name in GROUP], READY)
 
 
 def test_the_arm_throws_the_can_in_the_bin_with_the_2f85():

@@ -8,6 +8,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from graspsim.assets import robot
+from graspsim.assets.grippers import PREFIX, TIAGO
 from graspsim.assets.mjcf_compile import compile_mjcf
 
 # PAL Robotics' published figures (the MJCF's source): joint -> (range, force limit, damping).
@@ -43,7 +44,7 @@ def _home(model: mujoco.MjModel) -> mujoco.MjData:
 
 def test_compiles_with_one_actuator_per_joint(model: mujoco.MjModel) -> None:
     assert model.nq == model.nv == model.nu == 10
-    for name in (*TABLE, *robot.FINGER_JOINTS):
+    for name in (*TABLE, *(PREFIX + n for n in TIAGO.finger_joints)):
         joint = _id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
         actuator = _id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
         assert model.actuator_trnid[actuator, 0] == joint
@@ -97,7 +98,7 @@ def test_servos_return_to_home_after_a_push(model: mujoco.MjModel) -> None:
 
 def test_grasp_site_is_within_reach_of_torso(model: mujoco.MjModel) -> None:
     data = _home(model)
-    site = _id(model, mujoco.mjtObj.mjOBJ_SITE, robot.GRASP_SITE)
+    site = _id(model, mujoco.mjtObj.mjOBJ_SITE, PREFIX + TIAGO.grasp_site)
     torso = _id(model, mujoco.mjtObj.mjOBJ_BODY, "torso_lift_link")
     distance = np.linalg.norm(data.site_xpos[site] - data.xpos[torso])
     assert 0.2 < distance < 1.2

@@ -55,12 +55,7 @@ FLANGE_SITE = "gripper_mount"  # arm_7's wrist flange, where any hand's mount si
 PAL_HOUSING_MASS_KG = 0.6
 _TOKEN_MASS_KG, _TOKEN_INERTIA = 1e-4, 1e-8
 
-# TIAGo's own hand and its names, for code that knows it holds the PAL gripper (the arm scene
-# with its default hand, tests of the model); code that takes a hand reads its spec instead.
-GRIPPER = TIAGO
-GRIPPER_PREFIX = PREFIX
-GRASP_SITE = GRIPPER_PREFIX + GRIPPER.grasp_site
-FINGER_JOINTS = tuple(GRIPPER_PREFIX + n for n in GRIPPER.finger_joints)
+GRIPPER_PREFIX = PREFIX  # any hand's names in the robot model: gripper/<name in its MJCF>
 
 # PAL's tucked "home" pose: forearm folded back beside the torso, gripper in front of the base
 # (radians; torso in metres). The fingers, whatever the hand, go open (:func:`set_home`).

@@ -2,11 +2,10 @@
 
 One concept per module, in the order a grasp meets them:
 
-- :mod:`~graspsim.plan.world`: the arm world with any parallel gripper on the wrist flange,
-  and the ready pose it starts from;
 - :mod:`~graspsim.plan.goals`: ``T_world_grasp = T_world_object @ T_object_grasp``, the
   pre-grasp along -approach;
-- :mod:`~graspsim.plan.arm`: the planning group (torso + 7 arm joints), its limits;
+- :mod:`~graspsim.plan.arm`: the planning group (torso + 7 arm joints), its limits, the ready
+  configuration of a world's hand (``scene.arm_world``: any hand on the wrist flange);
 - :mod:`~graspsim.plan.collision`: MuJoCo's collision check of a configuration;
 - :mod:`~graspsim.plan.ik`: mink IK with seeded random restarts;
 - :mod:`~graspsim.plan.track`: following a schedule of hand targets by differential IK;

@@ -22,7 +22,7 @@ import numpy as np
 
 from graspsim.assets import robot
 from graspsim.errors import ModelError
-from graspsim.scene.arm_world import READY_QPOS, ROBOT
+from graspsim.scene.arm_world import READY_QPOS, ROBOT, ArmWorld
 
 GROUP = (robot.TORSO_JOINT, *robot.ARM_JOINTS)
 VELOCITY_LIMITS: dict[str, float] = {
@@ -31,8 +31,13 @@ VELOCITY_LIMITS: dict[str, float] = {
     **{name: 2.0 for name in robot.ARM_JOINTS[4:]},
 }
 HOME = np.array([robot.HOME_QPOS[name] for name in GROUP])
-# Where every plan starts with the PAL gripper (another hand: graspsim.plan.world.ready_pose).
+# Where every plan starts with the PAL gripper (another hand: scene.arm_world.ready_pose).
 READY = np.array([READY_QPOS[name] for name in GROUP])
+
+
+def ready_configuration(world: ArmWorld) -> np.ndarray:
+    """Where the robot of ``world`` starts and every plan starts, as a group configuration."""
+    return np.array([world.ready[name] for name in GROUP])
 
 
 @dataclass(frozen=True)

@@ -45,7 +45,6 @@ from graspsim.plan.choose import (
 from graspsim.plan.errors import PlanningError
 from graspsim.plan.planner import ActionVariant, ArmPlanner, GraspPlan, PlannerSettings
 from graspsim.plan.rollout import ExecutionResult, run_plan
-from graspsim.plan.world import GripperArmWorld
 from graspsim.sampling import rng_for
 from graspsim.scene.arm_world import BASE_POSITION, ArmWorld
 from graspsim.sim.actions import check_action
@@ -87,9 +86,7 @@ class ArmScene:
         object_yaw_rad: float = 0.0,
         gripper: GripperSpec = DEFAULT_GRIPPER,
     ) -> ArmScene:
-        world = GripperArmWorld.build(
-            record, config, gripper=gripper, object_yaw_rad=object_yaw_rad
-        )
+        world = ArmWorld.build(record, config, gripper=gripper, object_yaw_rad=object_yaw_rad)
         return cls(world, FloatingLabels(record, config, gripper))
 
 

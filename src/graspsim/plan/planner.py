@@ -54,7 +54,7 @@ import mujoco
 import numpy as np
 
 from graspsim.frames import invert_transform, matrix_to_pose7, quat_xyzw_to_wxyz
-from graspsim.plan.arm import ArmGroup
+from graspsim.plan.arm import ArmGroup, ready_configuration
 from graspsim.plan.collision import CollisionChecker
 from graspsim.plan.errors import ArmCollision, PlanningError, Unreachable
 from graspsim.plan.glass_side import QUARTERS, plan_pour_from, turn_name
@@ -64,7 +64,6 @@ from graspsim.plan.retime import stretch
 from graspsim.plan.rrt import JointPath, RRTSettings, plan_path
 from graspsim.plan.track import TrackedSchedule, hold_ends, track_schedule
 from graspsim.plan.trajectory import Trajectory, time_parameterize
-from graspsim.plan.world import ready_configuration
 from graspsim.sampling.width import closing_width
 from graspsim.scene.arm_world import ArmWorld
 from graspsim.sim.actions import ACTIONS

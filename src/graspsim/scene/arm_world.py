@@ -23,10 +23,27 @@ tucked home pose puts the forearm into the table top's edge (from 0.80 m it clea
 :data:`READY_QPOS` (torso up, elbow up, the gripper over the table's near edge).
 ``docs/arm.md`` has the measurements.
 
+The hand
+--------
+Any parallel gripper (a :class:`~graspsim.assets.grippers.GripperSpec`, default TIAGo's PAL
+gripper) rides on the wrist flange: ``robot.tiago_mjcf(physics, gripper=spec)`` puts its flange
+on ``arm_7_link/gripper_mount``, its grasp site at ``tiago/gripper/<grasp_site>``. The kinematic
+model IK runs on carries the same hand, so the grasp site lies where physics puts it.
+
 Geom ownership (what the action judges read, as in :class:`~graspsim.scene.hand_world.TrialWorld`):
-``is_gripper_geom`` marks the PAL gripper's geoms only (the hand that holds, whose table
-contacts the actions judge); ``is_arm_geom`` marks the rest of the robot (torso and arm links),
-whose contact with anything is an ``arm_collision``.
+``is_gripper_geom`` marks the hand's geoms only (the subtree of its flange body: the hand that
+holds, whose table contacts the actions judge); ``is_arm_geom`` marks the rest of the robot
+(torso and arm links), whose contact with anything is an ``arm_collision``.
+
+The ready pose
+--------------
+The robot starts, and every plan starts, from :data:`READY_QPOS` (wrist bent 1.39 rad at arm_6,
+fingers down over the table's near edge). A hand wider than the PAL gripper's 104 mm may sit in
+the forearm there: the Franka hand's 204 mm housing, which its model extends 26 mm behind the
+flange, cuts 5.8 mm into arm_5's capsule. Such a hand starts instead from :func:`ready_pose`:
+arm_6 unbent towards 0 in steps of 0.05 rad until the kinematic model (kitchen + robot) holds
+no contact, and one step further (the servos lag by a few hundredths of a radian). A hand clear
+at the ready pose (the PAL gripper, the 2F-85) keeps it exactly.
 """
 
 from __future__ import annotations
@@ -39,20 +56,22 @@ from dm_control import mjcf
 from scipy.spatial.transform import Rotation
 
 from graspsim.assets import robot
+from graspsim.assets.grippers import DEFAULT_GRIPPER, GripperSpec
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import DEFAULT, Config
+from graspsim.errors import ModelError
 from graspsim.frames import pose7_to_matrix
 from graspsim.scene.contents import add_particles, place_contents
 from graspsim.scene.kitchen import OBJECT_SPOT, add_object, compile_model, kitchen_arena
 from graspsim.scene.world import ObjectWorld, _id, _is_under
 
 ROBOT = "tiago/"
-HAND = ROBOT + robot.GRIPPER_PREFIX  # the hand's names in the arm scene
+HAND = ROBOT + robot.GRIPPER_PREFIX  # the hand's names in the arm scene, whatever the hand
 BASE_POSITION = np.array([-0.75, 0.0, 0.0])
 BASE_YAW_RAD = 0.0
 # The pose the robot arrives at the table in: torso up, upper arm out to the right, elbow up,
-# the gripper 25 cm over the table's near edge, fingers down and open. (The tucked home pose
-# hangs the forearm below the table top's edge at this distance.)
+# the gripper 25 cm over the table's near edge, fingers down (and open: the hand's open_ctrl).
+# (The tucked home pose hangs the forearm below the table top's edge at this distance.)
 READY_QPOS: dict[str, float] = {
     robot.TORSO_JOINT: 0.30,
     "arm_1_joint": 0.26,
@@ -62,29 +81,62 @@ READY_QPOS: dict[str, float] = {
     "arm_5_joint": 1.06,
     "arm_6_joint": -1.39,
     "arm_7_joint": 0.33,
-    robot.FINGER_JOINTS[0]: robot.GRIPPER.open_ctrl,
-    robot.FINGER_JOINTS[1]: robot.GRIPPER.open_ctrl,
 }
+UNBEND_STEP_RAD = 0.05
+_UNBENT = "arm_6_joint"
 
 
 def _yaw_quat_wxyz(yaw: float) -> list[float]:
     return [float(np.cos(yaw / 2)), 0.0, 0.0, float(np.sin(yaw / 2))]
 
 
-def attach_robot(root: mjcf.RootElement, config: Config) -> None:
-    """Attach the TIAGo (names ``tiago/...``) at the base placement of this module."""
-    frame = root.worldbody.attach(robot.tiago_mjcf(config.physics))
+def attach_robot(
+    root: mjcf.RootElement, config: Config, gripper: GripperSpec = DEFAULT_GRIPPER
+) -> None:
+    """Attach the TIAGo with ``gripper`` (names ``tiago/...``) at the base placement of this
+    module."""
+    frame = root.worldbody.attach(robot.tiago_mjcf(config.physics, gripper=gripper))
     frame.pos = BASE_POSITION.tolist()
     frame.quat = _yaw_quat_wxyz(BASE_YAW_RAD)
 
 
-def kinematic_model(config: Config = DEFAULT) -> mujoco.MjModel:
-    """The kitchen (table, bin, target glass) and the robot, without the object or particles:
-    the model inverse kinematics runs on (10 joints, no free bodies), with the arm world's
+def kinematic_model(
+    config: Config = DEFAULT, gripper: GripperSpec = DEFAULT_GRIPPER
+) -> mujoco.MjModel:
+    """The kitchen (table, bin, target glass) and the robot with ``gripper``, without the object
+    or particles: the model inverse kinematics runs on (no free bodies), with the arm world's
     frames and names."""
     arena = kitchen_arena(config)
-    attach_robot(arena, config)
+    attach_robot(arena, config, gripper)
     return compile_model(arena)
+
+
+def ready_pose(kinematic_model: mujoco.MjModel) -> dict[str, float]:
+    """The ready pose (joint name -> value, :data:`READY_QPOS`'s keys) for the hand this
+    kinematic model carries: :data:`READY_QPOS`, or with arm_6 unbent (the module docstring)."""
+    m = kinematic_model
+    d = mujoco.MjData(m)
+    qpos = {
+        name: m.jnt_qposadr[_id(m, mujoco.mjtObj.mjOBJ_JOINT, ROBOT + name)] for name in READY_QPOS
+    }
+    pose = dict(READY_QPOS)
+
+    def touching() -> bool:
+        for name, value in pose.items():
+            d.qpos[qpos[name]] = value
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_collision(m, d)
+        return d.ncon > 0
+
+    if not touching():
+        return pose
+    bend, sign = abs(READY_QPOS[_UNBENT]), float(np.sign(READY_QPOS[_UNBENT]))
+    for step in range(1, int(np.ceil(bend / UNBEND_STEP_RAD)) + 1):
+        pose[_UNBENT] = sign * max(bend - step * UNBEND_STEP_RAD, 0.0)
+        if not touching():
+            pose[_UNBENT] = sign * max(bend - (step + 1) * UNBEND_STEP_RAD, 0.0)
+            return pose
+    raise ModelError("the hand touches the robot or the kitchen even with the wrist straight")
 
 
 class ArmWorld(ObjectWorld):
@@ -93,8 +145,9 @@ class ArmWorld(ObjectWorld):
     ``object_yaw_rad`` turns the object about the vertical at its spot (a pan placed with its
     handle towards the robot); grasps stay in the object frame, so
     ``T_world_grasp = T_world_object @ T_object_grasp`` holds whatever the yaw. Its contact and
-    particle readings are the floating gripper world's (:class:`ObjectWorld`), with the PAL
-    gripper as the hand, so both hands are judged by the same code.
+    particle readings are the floating gripper world's (:class:`ObjectWorld`), with ``gripper``
+    as the hand, so both are judged by the same code. ``ready`` is where the robot starts
+    (:func:`ready_pose`).
     """
 
     def __init__(
@@ -104,15 +157,20 @@ class ArmWorld(ObjectWorld):
         model: mujoco.MjModel,
         kinematic_model: mujoco.MjModel,
         *,
+        gripper: GripperSpec = DEFAULT_GRIPPER,
         object_yaw_rad: float = 0.0,
         particle_radius_m: float = 0.0,
     ) -> None:
         self.record, self.config = record, config
         self.kinematic_model = kinematic_model
         self.object_yaw_rad, self.particle_radius_m = object_yaw_rad, particle_radius_m
-        self._bind(model, record, robot.GRIPPER, HAND)
+        self.ready = ready_pose(kinematic_model)
+        self._bind(model, record, gripper, HAND)
         m, body = model, mujoco.mjtObj.mjOBJ_BODY
-        self._active = self._scene(m, _id(m, body, HAND + "gripper_link"))
+        self.hand_body = _id(m, body, HAND + robot.hand_root_body(gripper))
+        joints = [_id(m, mujoco.mjtObj.mjOBJ_JOINT, HAND + n) for n in gripper.finger_joints]
+        self._finger_dof = m.jnt_dofadr[joints].copy()
+        self._active = self._scene(m, self.hand_body)
         robot_root = _id(m, body, ROBOT + "base_link")
         collides = (m.geom_contype > 0) | (m.geom_conaffinity > 0)
         robot_bodies = [b for b in range(m.nbody) if _is_under(m, b, robot_root)]
@@ -126,15 +184,17 @@ class ArmWorld(ObjectWorld):
         record: ObjectRecord,
         config: Config = DEFAULT,
         *,
+        gripper: GripperSpec = DEFAULT_GRIPPER,
         object_yaw_rad: float = 0.0,
         contents: bool = True,
     ) -> ArmWorld:
         """Compile the kitchen with ``record`` (turned by ``object_yaw_rad``), its particles
-        (a container, with ``contents``) and the robot; settle the object, the robot ready."""
+        (a container, with ``contents``) and the robot with ``gripper``; settle the object,
+        the robot ready, the fingers open."""
         arena = kitchen_arena(config)
         add_object(arena, record, config)
         arena.find("attachment_frame", record.name).quat = _yaw_quat_wxyz(object_yaw_rad)
-        attach_robot(arena, config)
+        attach_robot(arena, config, gripper)
         fill = place_contents(record, config.contents, config.contents.count) if contents else None
         if fill is not None:
             turn = Rotation.from_euler("z", object_yaw_rad)
@@ -143,7 +203,8 @@ class ArmWorld(ObjectWorld):
             record,
             config,
             compile_model(arena),
-            kinematic_model(config),
+            kinematic_model(config, gripper),
+            gripper=gripper,
             object_yaw_rad=object_yaw_rad,
             particle_radius_m=fill.radius_m if fill is not None else 0.0,
         )
@@ -151,13 +212,18 @@ class ArmWorld(ObjectWorld):
     # ------------------------------------------------------------------ state
 
     def set_robot_ready(self) -> None:
-        """Every robot joint at its :data:`READY_QPOS` value, at rest, servos holding it."""
-        for name, value in READY_QPOS.items():
-            joint = _id(self.model, mujoco.mjtObj.mjOBJ_JOINT, ROBOT + name)
-            actuator = _id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, ROBOT + name)
-            self.data.qpos[self.model.jnt_qposadr[joint]] = value
-            self.data.qvel[self.model.jnt_dofadr[joint]] = 0.0
-            self.data.ctrl[actuator] = value
+        """The torso and arm at :attr:`ready`, at rest, servos holding it; the fingers open
+        (their joints and actuators at the hand's ``open_ctrl``)."""
+        m, d = self.model, self.data
+        for name, value in self.ready.items():
+            joint = _id(m, mujoco.mjtObj.mjOBJ_JOINT, ROBOT + name)
+            actuator = _id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, ROBOT + name)
+            d.qpos[m.jnt_qposadr[joint]] = value
+            d.qvel[m.jnt_dofadr[joint]] = 0.0
+            d.ctrl[actuator] = value
+        d.qpos[self.finger_qpos] = self.gripper.open_ctrl
+        d.qvel[self._finger_dof] = 0.0
+        d.ctrl[self.finger_actuators] = self.gripper.open_ctrl
 
     def _settled_start_state(self) -> np.ndarray:
         """The object at rest on the table, the robot holding its ready pose, fingers open."""
@@ -186,4 +252,13 @@ def object_to_world(world: ArmWorld, pose7_object: np.ndarray) -> np.ndarray:
     return world.start_object_pose_world() @ pose7_to_matrix(pose7_object)
 
 
-__all__ = ["BASE_POSITION", "READY_QPOS", "ROBOT", "ArmWorld", "object_to_world", "kinematic_model"]
+__all__ = [
+    "BASE_POSITION",
+    "READY_QPOS",
+    "ROBOT",
+    "ArmWorld",
+    "attach_robot",
+    "kinematic_model",
+    "object_to_world",
+    "ready_pose",
+]
