@@ -45,6 +45,7 @@ from graspsim.scene.arm_world import BASE_POSITION, ArmWorld
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "arm.md"
+KEPT_SECTIONS = ("## Other hands on the wrist flange",)  # measured by hand, not by this script
 STILLS = ROOT / "docs" / "arm"
 VIDEOS = ROOT / "out" / "arm"
 RESULTS = VIDEOS / "results.json"
@@ -253,7 +254,10 @@ def write_doc(scenarios: dict, videos: dict, cases: list[dict], bench: dict) -> 
                 f"floating **{c['floating_reason']}**: {_explain(c)}."
             )
         lines += ["", DISAGREEMENT_NOTES]
-    DOC.write_text("\n".join(lines) + "\n")
+    # Sections written by hand after the generated ones stay as they are.
+    old = DOC.read_text() if DOC.exists() else ""
+    kept = [old[old.index(h) :].split("\n## ", 1)[0].rstrip() for h in KEPT_SECTIONS if h in old]
+    DOC.write_text("\n\n".join(["\n".join(lines).rstrip(), *kept]) + "\n")
     print(f"wrote {DOC}")
 
 
