@@ -67,3 +67,24 @@ def test_refusals():
     with pytest.raises(InputError, match="--features geometric"):
         check_applicable(paper, record, "pour")
     check_applicable(paper, get_object("coke_can"), "pour")  # a trained object: fine
+
+
+def test_a_hand_the_model_never_saw():
+    from dataclasses import replace
+
+    from graspsim.assets.grippers import PANDA, TIAGO
+    from graspsim.learn.apply import unseen_hand
+    from graspsim.learn.features import HandFigures
+
+    tiago, panda = HandFigures.of_spec(TIAGO), HandFigures.of_spec(PANDA)
+    old = _model(1.0)  # a card saved before hands: TIAGo's
+    assert unseen_hand(old, tiago) is None
+    message = unseen_hand(old, panda)
+    assert message is not None and "never saw the 'panda'" in message and "tiago" in message
+    model = _model(1.0)
+    model.card["grippers"] = [panda.to_dict()]
+    assert unseen_hand(model, panda) is None and unseen_hand(model, tiago) is not None
+    # The same name with other figures (a user hand added again): not the hand it learnt.
+    stronger = replace(panda, finger_force_n=140.0)
+    message = unseen_hand(model, stronger)
+    assert message is not None and "other figures" in message and "140.0 N" in message

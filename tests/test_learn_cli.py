@@ -141,3 +141,113 @@ def test_bench_learning_section(capsys):
     for key in ("vote_seconds", "vote_rows_per_s", "vote_soft_seconds", "vote_models_seconds",
                 "vote_overhead_ratio", "vote_feature_grasps_per_s"):  # fmt: skip
         assert figures[key] > 0, key
+
+
+# ------------------------------------------------------------------------------------ hands
+
+
+@pytest.fixture(scope="module")
+def two_hand_data(tmp_path_factory):
+    """6 grasps (a quarter uniform) of two objects by TIAGo's hand and by the panda, labelled
+    with physics for lift and pour: the smallest file both classes reach in every part of."""
+    out = tmp_path_factory.mktemp("learn_hands") / "hands.h5"
+    argv = [
+        "generate", "--objects", "coke_can,mug_classic", "--grasps-per-object", "6",
+        "--sampler", "mixed", "--actions", "lift,pour", "--gripper", "tiago,panda", "--seed",
+        "0", "--workers", "2", "--out", str(out),
+    ]  # fmt: skip
+    assert main(argv) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def held_out_panda(two_hand_data, tmp_path_factory):
+    """`train --split gripper --hold-out panda`: the model and its JSON report."""
+    import contextlib
+    import io
+
+    folder = tmp_path_factory.mktemp("hand_model") / "model"
+    stdout = io.StringIO()
+    argv = ["train", str(two_hand_data), "--out", str(folder), "--features", "geometric",
+            "--split", "gripper", "--hold-out", "panda", "--json"]  # fmt: skip
+    with contextlib.redirect_stdout(stdout):
+        assert main(argv) == 0
+    return folder, json.loads(stdout.getvalue())
+
+
+def test_train_holds_the_panda_out_and_the_card_lists_the_hands(held_out_panda, two_hand_data):
+    import graspsim.dataset as gd
+    from graspsim.assets.grippers import TIAGO
+
+    folder, result = held_out_panda
+    ds = gd.open(two_hand_data)
+    panda_grasps = int((ds.gripper_index == ds.gripper_names.index("panda")).sum())
+    card = json.loads((folder / "card.json").read_text())
+    assert card["split"]["kind"] == "gripper" and card["split"]["test_grippers"] == ["panda"]
+    assert card["split"]["fit_grippers"] == card["split"]["validation_grippers"] == ["tiago"]
+    # The test part is every row of the panda's grasps, and nothing else.
+    actions = len(card["actions"])
+    assert card["split"]["rows"]["test"] == result["vote"]["rows"] == panda_grasps * actions
+    assert result["grippers"] == {"trained": ["tiago"], "test": ["panda"]}
+    assert card["dataset"]["grippers"] == ["tiago", "panda"]
+    (hand,) = card["grippers"]  # what the model learnt from: TIAGo's, with its figures
+    assert hand["name"] == "tiago" and hand["max_opening_m"] == TIAGO.max_opening_m
+    assert hand["finger_force_n"] == TIAGO.finger_force_n
+    assert hand["pad_size_m"] == list(TIAGO.pad_size_m) and hand["finger_length_m"] > 0.05
+    assert hand["grasps"] == len(ds) - panda_grasps
+
+
+def test_label_warns_of_a_hand_the_model_never_saw_and_strict_refuses(held_out_panda, capfd):
+    folder, _ = held_out_panda
+    argv = ["label", str(folder), "--object", "coke_can", "--action", "lift", "-n", "8",
+            "--top", "1", "--json"]  # fmt: skip
+    capfd.readouterr()
+    assert main([*argv, "--gripper", "panda"]) == 0
+    out, err = capfd.readouterr()
+    assert json.loads(out)["gripper"] == "panda"
+    lines = [line for line in err.splitlines() if line.startswith(("warning", "error"))]
+    assert len(lines) == 1 and lines[0].startswith("warning: ") and "'panda'" in lines[0], err
+    assert "trained on tiago" in lines[0]
+    _refused(capfd, [*argv, "--gripper", "panda", "--strict"], "never saw the 'panda'")
+    assert main([*argv, "--gripper", "tiago", "--strict"]) == 0  # the hand it learnt
+    out, err = capfd.readouterr()
+    assert "warning" not in err and json.loads(out)["gripper"] == "tiago"
+
+
+def test_strict_writes_nothing(held_out_panda, capfd):
+    folder, _ = held_out_panda
+    capfd.readouterr()
+    argv = ["label", str(folder), "--object", "coke_can", "--action", "lift", "-n", "8",
+            "--gripper", "robotiq_2f85", "--strict"]  # fmt: skip
+    assert main(argv) == 2
+    out, err = capfd.readouterr()
+    assert out == "" and err.strip().startswith("error: ") and len(err.strip().splitlines()) == 1
+
+
+def test_a_card_saved_before_hands_counts_as_tiagos(models, capfd, tmp_path):
+    import shutil
+
+    folder, _ = models
+    old = tmp_path / "old"
+    shutil.copytree(folder / "paper", old)
+    card = json.loads((old / "card.json").read_text())
+    del card["grippers"], card["dataset"]["grippers"]  # as saved before hands
+    (old / "card.json").write_text(json.dumps(card))
+    argv = ["label", str(old), "--object", "coke_can", "--action", "lift", "-n", "8", "--top",
+            "1", "--json", "--strict"]  # fmt: skip
+    capfd.readouterr()
+    assert main(argv) == 0  # TIAGo's, the default hand
+    _refused(capfd, [*argv, "--gripper", "panda"], "trained on tiago")
+
+
+def test_the_gripper_split_of_one_hand_and_bad_hold_outs_exit_2(data, two_hand_data, capfd,
+                                                               tmp_path):  # fmt: skip
+    out = str(tmp_path / "m")
+    _refused(capfd, ["train", str(data), "--out", out, "--split", "gripper"],
+             "at least 2 hands; the data has 1 (tiago)")  # fmt: skip
+    _refused(capfd, ["train", str(two_hand_data), "--out", out, "--hold-out", "panda"],
+             "--split object, family or gripper")  # fmt: skip
+    argv = ["train", str(two_hand_data), "--out", out, "--split", "gripper", "--hold-out",
+            "robotiq_2f85"]  # fmt: skip
+    _refused(capfd, argv, "not in the data (its grippers: tiago, panda)")
+    assert not (tmp_path / "m").exists()

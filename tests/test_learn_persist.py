@@ -72,6 +72,13 @@ def test_round_trip(saved, table):
     assert {"scikit-learn", "skops", "numpy", "graspsim"} <= set(card["versions"])
     assert card["model_sha256"] == _sha256(folder / MODEL_FILE)
     assert card["metrics"]["vote"]["accuracy"] == model.card["metrics"]["vote"]["accuracy"]
+    # The hands it learnt from, with their figures, survive the round trip.
+    (hand,) = card["grippers"]
+    assert hand["name"] == "tiago" and hand["max_opening_m"] == 0.09
+    assert {"finger_force_n", "pad_size_m", "finger_length_m", "grasps"} <= set(hand)
+    assert [h.to_dict() for h in loaded.known_hands] == [
+        {k: v for k, v in hand.items() if k != "grasps"}
+    ]
 
 
 def test_existing_directory(saved, tmp_path):

@@ -12,7 +12,7 @@ from graspsim.learn.splits import GROUP_COLUMN, SPLITS, make_split
 
 @pytest.fixture(scope="module")
 def rows() -> pd.DataFrame:
-    """12 objects in 4 families, 10 grasps each, 3 actions per grasp."""
+    """12 objects in 4 families, 10 grasps each, 3 actions per grasp; grasps by two hands."""
     objects = [f"obj{i}" for i in range(12)]
     families = {name: f"fam{i % 4}" for i, name in enumerate(objects)}
     grasp = np.repeat(np.arange(120), 3)
@@ -22,9 +22,14 @@ def rows() -> pd.DataFrame:
             "grasp": grasp,
             "object": obj,
             "family": [families[o] for o in obj],
+            "gripper": np.where(grasp % 10 < 5, "tiago", "panda"),
             "action": np.tile(["lift", "pour", "push"], 120),
         }
     )
+
+
+def _with_hands(rows: pd.DataFrame, hands: list[str]) -> pd.DataFrame:
+    return rows.assign(gripper=np.asarray(hands)[rows["grasp"].to_numpy() % len(hands)])
 
 
 @pytest.mark.parametrize("kind", SPLITS)
@@ -35,7 +40,10 @@ def test_parts_cover_every_row_once_and_share_no_group(rows, kind):
     assert all(len(part) for part in parts)
     column = GROUP_COLUMN[kind]
     groups = [set(rows[column].to_numpy()[part]) for part in parts]
-    assert not groups[0] & groups[1] and not groups[0] & groups[2] and not groups[1] & groups[2]
+    assert not groups[0] & groups[2] and not groups[1] & groups[2]
+    # Validation holds out its own groups (the gripper split of two hands: grasps).
+    inner = [set(rows[split.validation_column].to_numpy()[part]) for part in parts[:2]]
+    assert not inner[0] & inner[1]
     # No grasp is ever split, whatever the kind: its actions travel together.
     grasps = [set(rows["grasp"].to_numpy()[part]) for part in parts]
     assert not grasps[0] & grasps[1] and not grasps[0] & grasps[2] and not grasps[1] & grasps[2]
@@ -79,3 +87,42 @@ def test_fixed_test_groups(rows):
     assert not {"obj3", "obj7"} & set(split.groups(rows, "fit") + split.groups(rows, "validation"))
     with pytest.raises(InputError, match="no test part"):
         make_split(rows, "object", test_groups=["no_such_object"])
+
+
+def test_the_gripper_split_holds_one_hand_out(rows):
+    for seed in range(4):
+        split = make_split(rows, "gripper", seed=seed)
+        (held_out,) = set(split.groups(rows, "test"))
+        trained = set(split.groups(rows, "fit")) | set(split.groups(rows, "validation"))
+        assert trained == {"tiago", "panda"} - {held_out}
+        # One hand left to train on: validation is drawn from its grasps.
+        card = split.to_dict(rows)
+        assert card["validation_by"] == "grasp" and card["test_grippers"] == [held_out]
+        assert len(split.validation) and len(split.fit)
+    assert {make_split(rows, "gripper", seed=s).groups(rows, "test")[0] for s in range(8)} == {
+        "tiago",
+        "panda",
+    }  # the seed draws which hand
+    fixed = make_split(rows, "gripper", seed=0, test_groups=["panda"])
+    assert set(fixed.groups(rows, "test")) == {"panda"}
+
+
+def test_many_hands_validate_on_a_hand_of_their_own(rows):
+    four = _with_hands(rows, ["tiago", "panda", "robotiq_2f85", "rethink"])
+    split = make_split(four, "gripper", seed=0)
+    parts = [set(split.groups(four, part)) for part in ("fit", "validation", "test")]
+    assert [len(p) for p in parts] == [2, 1, 1] and not (parts[0] & parts[1])
+    assert "validation_by" not in split.to_dict(four)
+    three = _with_hands(rows, ["tiago", "panda", "robotiq_2f85"])
+    split = make_split(three, "gripper", seed=0)
+    assert split.to_dict(three)["validation_by"] == "grasp"  # fit keeps both training hands
+    assert len(set(split.groups(three, "fit"))) == 2
+
+
+def test_one_hand_cannot_be_held_out(rows):
+    with pytest.raises(InputError, match=r"at least 2 hands; the data has 1 \(tiago\)"):
+        make_split(rows.assign(gripper="tiago"), "gripper")
+    with pytest.raises(InputError, match="needs a 'gripper' column"):
+        make_split(rows.drop(columns="gripper"), "gripper")
+    with pytest.raises(InputError, match="no test part"):
+        make_split(rows, "gripper", test_groups=["robotiq_2f85"])

@@ -111,3 +111,47 @@ def test_tables_of_two_datasets_learn_together(table):
         both.rows["grasp"].nunique()
         == table.rows["grasp"].nunique() + other.rows["grasp"].nunique()
     )
+
+
+# ------------------------------------------------------------------------------------ hands
+
+
+@pytest.fixture(scope="module")
+def two_hands() -> LabelledTable:
+    return LabelledTable.from_dataset(
+        make_dataset(grasps_per_object=8, seed=4, grippers=("tiago", "panda"))
+    )
+
+
+def test_the_gripper_split_trains_on_one_hand_and_tests_on_the_other(two_hands):
+    from graspsim.assets.grippers import PANDA, TIAGO
+
+    model, result = train(two_hands, "geometric", "gripper", seed=0, test_groups=["panda"])
+    assert result["grippers"] == {"trained": ["tiago"], "test": ["panda"]}
+    rows = two_hands.rows
+    assert result["vote"]["rows"] == int((rows["gripper"] == "panda").sum())  # all of them
+    (hand,) = model.card["grippers"]  # the held-out hand was never trained on
+    assert hand["name"] == "tiago" and hand["max_opening_m"] == TIAGO.max_opening_m
+    assert hand["finger_force_n"] == TIAGO.finger_force_n and hand["finger_length_m"] > 0.05
+    assert hand["grasps"] == int(rows.loc[rows["gripper"] == "tiago", "grasp"].nunique())
+    assert model.card["dataset"]["grippers"] == ["tiago", "panda"]
+    assert model.card["split"]["test_grippers"] == ["panda"]
+    assert result["warnings"] == []
+    # Trained on both (the random split): the card has both hands and their figures.
+    both, _ = train(two_hands, "geometric", "random", seed=0)
+    names = [h["name"] for h in both.card["grippers"]]
+    assert names == ["tiago", "panda"]
+    assert both.card["grippers"][1]["finger_force_n"] == PANDA.finger_force_n
+    assert [str(h.name) for h in both.known_hands] == names
+
+
+def test_paper_features_pool_the_hands_and_say_so(two_hands):
+    _, result = train(two_hands, "paper", "random", seed=0)
+    assert len(result["warnings"]) == 1 and "pools tiago, panda" in result["warnings"][0]
+    one = LabelledTable.from_dataset(make_dataset(grasps_per_object=8, seed=4))
+    model, result = train(one, "paper", "random", seed=0)  # one hand: nothing to say
+    assert result["warnings"] == [] and [h.name for h in model.known_hands] == ["tiago"]
+    del model.card["grippers"]  # a card saved before hands: it learnt TIAGo's
+    assert model.known_hands == ["tiago"]
+    with pytest.raises(InputError, match="at least 2 hands"):
+        train(one, "geometric", "gripper", seed=0)

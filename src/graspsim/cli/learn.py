@@ -42,7 +42,40 @@ def _report_skipped(skipped: dict[str, str], verb: str) -> None:
         sys.stderr.write(f"warning: {action} {verb}: its label has a single class ({why})\n")
 
 
+def _held_out(args: argparse.Namespace) -> list[str] | None:
+    """The groups of ``--hold-out`` (None: not given), refused with the random split."""
+    from graspsim.errors import InputError
+
+    if args.hold_out is None:
+        return None
+    if args.split == "random":
+        raise InputError("--hold-out names objects, families or hands: add --split object, "
+                         "family or gripper")  # fmt: skip
+    names = [name.strip() for name in args.hold_out.split(",")]
+    if not all(names):
+        raise InputError("--hold-out has an empty name")
+    return names
+
+
+def _check_held_out(table, split: str, held_out: list[str] | None) -> None:
+    """Each ``--hold-out`` group is in the data (named with what the data has, if not)."""
+    from graspsim.errors import InputError
+    from graspsim.learn.splits import GROUP_COLUMN, PLURAL
+
+    if held_out is None:
+        return
+    column = GROUP_COLUMN[split]
+    present = list(dict.fromkeys(table.rows[column]))
+    missing = [name for name in held_out if name not in present]
+    if missing:
+        raise InputError(
+            f"--hold-out {', '.join(missing)}: not in the data (its {PLURAL[column]}: "
+            f"{', '.join(map(str, present))})"
+        )
+
+
 def cmd_train(args: argparse.Namespace) -> int:
+    from graspsim.assets.grippers import DEFAULT_GRIPPER
     from graspsim.errors import InputError
     from graspsim.learn.persist import save_model
     from graspsim.learn.train import train
@@ -50,21 +83,28 @@ def cmd_train(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not args.overwrite:  # refuse before minutes of training
         raise InputError(f"{out} exists (use --overwrite to replace it)")
+    held_out = _held_out(args)
     console = stderr_console()
     with console.status(f"reading {args.data} and computing features"):
         table = _table(args.data, args.target)
+    _check_held_out(table, args.split, held_out)
     with console.status(
         f"training nine classifiers ({args.features} features, {args.split} split, "
         f"{args.target} labels)"
     ):
-        model, result = train(table, args.features, args.split, args.seed)
+        model, result = train(table, args.features, args.split, args.seed, test_groups=held_out)
     _report_skipped(result["skipped_actions"], "was left out of training")
+    for warning in result["warnings"]:
+        sys.stderr.write(f"warning: {warning}\n")
     save_model(model, out, overwrite=args.overwrite)
     if args.json:
         print_json(result)
         return 0
     print(f"{args.split} split, {args.features} features, {args.target} labels, test part:")
     _print_scores(result)
+    hands = result["grippers"]
+    if hands["trained"] != [DEFAULT_GRIPPER.name] or hands["test"] != hands["trained"]:
+        print(f"trained on {', '.join(hands['trained'])}; tested on {', '.join(hands['test'])}")
     unweighted = result["weighting"].get("unweighted")
     if unweighted:
         print(f"weighted by label confidence; trained unweighted: {', '.join(unweighted)}")
@@ -135,7 +175,9 @@ def _label_perturbation(args: argparse.Namespace):
 def cmd_label(args: argparse.Namespace) -> int:
     from graspsim.assets.objects import get_object
     from graspsim.cli.simulate import robust_text
-    from graspsim.learn.apply import check_applicable, rank_grasps
+    from graspsim.errors import InputError
+    from graspsim.learn.apply import check_applicable, rank_grasps, unseen_hand
+    from graspsim.learn.features import HandFigures
     from graspsim.learn.persist import load_model
     from graspsim.sim.actions import check_action
 
@@ -145,6 +187,11 @@ def cmd_label(args: argparse.Namespace) -> int:
     model = load_model(Path(args.model))
     record = get_object(args.object)
     check_applicable(model, record, args.action)
+    unseen = unseen_hand(model, HandFigures.of_spec(gripper))
+    if unseen is not None:
+        if args.strict:
+            raise InputError(f"{unseen} (--strict)")
+        sys.stderr.write(f"warning: {unseen}\n")
     console = stderr_console()
     with console.status(f"sampling and classifying {args.n} grasps of {record.name}") as status:
         on_verified = lambda i: status.update(f"physics on grasp {i} of {args.top}")  # noqa: E731
@@ -184,17 +231,24 @@ def cmd_label(args: argparse.Namespace) -> int:
 def register(commands: argparse._SubParsersAction) -> None:
     train = add_command(
         commands, "train", "train F(grasp, action, object): nine classifiers and their vote",
-        "graspsim train data.h5 --out model --split object --features geometric --json",
+        "graspsim train data.h5 --out model --split gripper --hold-out panda --features geometric",
     )  # fmt: skip
     train.add_argument("data", help="a dataset from `graspsim generate`")
     train.add_argument("--out", required=True, metavar="MODEL_DIR")
     train.add_argument(
-        "--split", choices=["random", "object", "family"], default="random",
-        help="random: 80/20 of grasps (the paper's); object, family: held out whole",
+        "--split", choices=["random", "object", "family", "gripper"], default="random",
+        help="random: 80/20 of grasps (the paper's); object, family: held out whole; gripper: "
+        "one hand held out (a file of `generate --gripper tiago,panda`)",
+    )  # fmt: skip
+    train.add_argument(
+        "--hold-out", metavar="NAMES", default=None,
+        help="with --split object, family or gripper: these groups (a comma list) are the test "
+        "part instead of drawn ones, e.g. --split gripper --hold-out panda",
     )  # fmt: skip
     train.add_argument(
         "--features", choices=["paper", "geometric"], default="paper",
-        help="paper: pose + label-encoded object and action; geometric: transfers",
+        help="paper: pose + label-encoded object and action; geometric: the object's shape and "
+        "the hand's figures, transfers to objects and hands never seen",
     )  # fmt: skip
     train.add_argument(
         "--target", choices=["nominal", "robust"], default="nominal",
@@ -247,5 +301,9 @@ def register(commands: argparse._SubParsersAction) -> None:
         help=f"refuse --perturb above N (default {PERTURB_MAX})",
     )  # fmt: skip
     add_gripper_argument(label)
+    label.add_argument(
+        "--strict", action="store_true",
+        help="refuse a hand the model was never trained on (default: a warning)",
+    )  # fmt: skip
     label.add_argument("--json", action="store_true")
     label.set_defaults(run=cmd_label)

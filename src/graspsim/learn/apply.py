@@ -27,7 +27,7 @@ from graspsim.assets.grippers import DEFAULT_GRIPPER, GripperSpec
 from graspsim.assets.objects import ObjectRecord
 from graspsim.config import PerturbationConfig
 from graspsim.errors import InputError
-from graspsim.learn.features import grasp_columns
+from graspsim.learn.features import HandFigures, grasp_columns
 from graspsim.learn.shape import ObjectShape
 from graspsim.learn.train import TrainedModel
 
@@ -49,6 +49,30 @@ def check_applicable(model: TrainedModel, record: ObjectRecord, action: str) -> 
             f"a 'paper' model label-encodes the objects it was trained on and has no code for "
             f"{record.name!r}: train with --features geometric to label unseen objects"
         )
+
+
+def unseen_hand(model: TrainedModel, hand: HandFigures) -> str | None:
+    """Why ``model`` never saw ``hand`` (None when it did): no hand of its card has the name, or
+    the one that has differs in its figures (a user hand added again with other figures). A card
+    saved before hands were stored names TIAGo's alone, without figures: the name decides."""
+    known = model.known_hands
+    names = [k if isinstance(k, str) else k.name for k in known]
+    for entry in known:
+        if isinstance(entry, str) and entry == hand.name:
+            return None
+        if isinstance(entry, HandFigures) and entry.name == hand.name:
+            if entry.same_as(hand):
+                return None
+            return (
+                f"the model was trained on a {hand.name!r} with other figures (stroke "
+                f"{entry.max_opening_m * 1000:.1f} mm, force {entry.finger_force_n:.1f} N, finger "
+                f"{entry.finger_length_m * 1000:.1f} mm; this one: {hand.max_opening_m * 1000:.1f}"
+                f" mm, {hand.finger_force_n:.1f} N, {hand.finger_length_m * 1000:.1f} mm)"
+            )
+    return (
+        f"the model never saw the {hand.name!r} gripper (it was trained on "
+        f"{', '.join(names)}): its picks for this hand are extrapolated"
+    )
 
 
 def rank_grasps(

@@ -7,7 +7,14 @@ A row of the learning table is one (grasp, action) pair. Two schemas choose its 
   ``0..k-1``). An object it never saw has no code: it cannot transfer to new objects.
 - ``geometric``: the pose and the action (one-hot), plus what a grasp's fate depends on and that
   any object has: where the grasp sits on the object and how it points (below), the object's
-  size, mass and mouth. No names, so it applies to objects it never saw.
+  size, mass and mouth, and the hand's figures (its stroke, squeeze, pads and fingers). No
+  names, so it applies to objects, and hands, it never saw.
+
+The ``paper`` schema carries no hand: it is the paper's vector, kept as the paper's baseline
+(and its hash unchanged, so a paper model saved before hands still loads). A label code for the
+hand would add nothing a name code of the object does not already fail at: it could not encode
+a hand the model never saw. On a file of several hands a paper model pools them; ``graspsim
+train`` says so.
 
 Geometric columns of a grasp at ``p`` with approach axis ``a`` (grasp +z) and closing axis ``c``
 (grasp +x), all in the object frame (+z up; see :mod:`graspsim.learn.shape` for the body axis,
@@ -34,7 +41,20 @@ Geometric columns of a grasp at ``p`` with approach axis ``a`` (grasp +z) and cl
 ``has_opening``          1 for a container
 ``has_handle``           1 when something protrudes from the body
 ``mouth_radius_m``       the mouth's inner radius (0 if none)
+``stroke_m``             the hand's opening, pad to pad, fully open (``max_opening_m``)
+``finger_force_n``       each pad's squeeze at the effort limit
+``pad_width_m``          the pads' width (across the closing axis and the approach)
+``pad_length_m``         the pads' length along the approach
+``finger_length_m``      how far the pad tips reach beyond the palm (measured in simulation)
+``width_frac``           ``width_m / stroke_m``: how much of the stroke the object takes
+``weight_per_grip``      ``m g / (2 F)``: the weight over the two pads' squeeze (F the force)
+``torque_per_grip_m``    ``weight_torque_nm / (2 F)``: the weight's torque over the squeeze
 =======================  ======================================================================
+
+The hand's columns are each row's own hand's (:class:`HandFigures`): a dataset of several hands
+(``generate --gripper tiago,panda``) measures every grasp's closing width against the stroke of
+the hand that made it. The stroke, force and pads are the hand's spec; the finger length is
+measured (:func:`graspsim.assets.grippers.measure.measure_gripper`, as the dataset stores it).
 """
 
 from __future__ import annotations
@@ -42,6 +62,7 @@ from __future__ import annotations
 import hashlib
 import json
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import pandas as pd
@@ -76,6 +97,16 @@ GEOMETRIC_COLUMNS = (
     "has_opening",
     "has_handle",
     "mouth_radius_m",
+)
+HAND_COLUMNS = (
+    "stroke_m",
+    "finger_force_n",
+    "pad_width_m",
+    "pad_length_m",
+    "finger_length_m",
+    "width_frac",
+    "weight_per_grip",
+    "torque_per_grip_m",
 )
 HANDLE_CAP_M = 0.25
 GRAVITY = 9.81
@@ -117,10 +148,74 @@ class FeatureSchema:
 
 SCHEMAS = {
     "paper": FeatureSchema("paper", 1, POSE_COLUMNS, ("object", "action"), "ordinal"),
+    # Version 2: the hand's columns (a version-1 model is refused on load: retrain it).
     "geometric": FeatureSchema(
-        "geometric", 1, (*POSE_COLUMNS, *GEOMETRIC_COLUMNS), ("action",), "onehot"
+        "geometric", 2, (*POSE_COLUMNS, *GEOMETRIC_COLUMNS, *HAND_COLUMNS), ("action",), "onehot"
     ),
 }
+
+
+@dataclass(frozen=True)
+class HandFigures:
+    """The figures of a hand that the geometric features read (SI units); a model card keeps
+    the hands it was trained on in this form (:meth:`to_dict`)."""
+
+    name: str
+    max_opening_m: float
+    finger_force_n: float
+    pad_size_m: tuple[float, float, float]  # across, width, along the approach
+    finger_length_m: float
+
+    def to_dict(self) -> dict:
+        return {
+            "name": self.name,
+            "max_opening_m": self.max_opening_m,
+            "finger_force_n": self.finger_force_n,
+            "pad_size_m": list(self.pad_size_m),
+            "finger_length_m": self.finger_length_m,
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict) -> HandFigures:
+        return cls(
+            str(data["name"]),
+            float(data["max_opening_m"]),
+            float(data["finger_force_n"]),
+            tuple(float(v) for v in data["pad_size_m"]),  # type: ignore[arg-type]
+            float(data["finger_length_m"]),
+        )
+
+    @classmethod
+    def of_spec(cls, spec: GripperSpec, finger_length_m: float | None = None) -> HandFigures:
+        """The figures of ``spec``: its stroke, force and pads, and its finger length (given,
+        e.g. as a dataset stored it, or measured now)."""
+        length = _measured_finger_length(spec) if finger_length_m is None else finger_length_m
+        return cls(
+            spec.name,
+            float(spec.max_opening_m),
+            float(spec.finger_force_n),
+            tuple(float(v) for v in spec.pad_size_m),  # type: ignore[arg-type]
+            float(length),
+        )
+
+    def same_as(self, other: HandFigures, rel: float = 1e-6) -> bool:
+        """The same name and figures (to ``rel``: a float's round trip through JSON)."""
+        mine = [self.max_opening_m, self.finger_force_n, *self.pad_size_m, self.finger_length_m]
+        theirs = [
+            other.max_opening_m,
+            other.finger_force_n,
+            *other.pad_size_m,
+            other.finger_length_m,
+        ]
+        return self.name == other.name and bool(np.allclose(mine, theirs, rtol=rel, atol=1e-9))
+
+
+@lru_cache(maxsize=32)
+def _measured_finger_length(spec: GripperSpec) -> float:
+    # A tenth of a second of simulation per hand and process: measured once.
+    from graspsim.assets.grippers.measure import measure_gripper
+
+    return float(measure_gripper(spec)["finger_length_m"])
 
 
 def get_schema(name: str) -> FeatureSchema:
@@ -158,10 +253,13 @@ def closing_widths(
 
 
 def grasp_columns(
-    shape: ObjectShape, poses: np.ndarray, gripper: GripperSpec = DEFAULT_GRIPPER
+    shape: ObjectShape,
+    poses: np.ndarray,
+    gripper: GripperSpec | HandFigures = DEFAULT_GRIPPER,
 ) -> pd.DataFrame:
     """Pose and geometric columns of grasps ``poses`` (n, 7) of one object held by
-    ``gripper``; one row per grasp."""
+    ``gripper`` (a spec, or its :class:`HandFigures`); one row per grasp."""
+    hand = gripper if isinstance(gripper, HandFigures) else HandFigures.of_spec(gripper)
     poses = np.asarray(poses, dtype=float).reshape(-1, 7)
     n = len(poses)
     p = poses[:, :3]
@@ -196,6 +294,10 @@ def grasp_columns(
 
     com = np.einsum("nji,nj->ni", rotation, shape.com_m - p)  # R^T (com - p)
     lever = np.linalg.norm((shape.com_m - p)[:, :2], axis=1)
+    # Measured against this hand's stroke: a 85 mm can is a full stroke for the panda (80 mm).
+    width = closing_widths(shape.mesh, poses, hand.max_opening_m)
+    torque = shape.mass_kg * GRAVITY * lever
+    grip = 2.0 * max(hand.finger_force_n, 1e-6)
     columns = {name: poses[:, i] for i, name in enumerate(POSE_COLUMNS)}
     columns.update(
         height_frac=p[:, 2] / height,
@@ -212,8 +314,8 @@ def grasp_columns(
         com_x_grasp=com[:, 0],
         com_y_grasp=com[:, 1],
         com_z_grasp=com[:, 2],
-        weight_torque_nm=shape.mass_kg * GRAVITY * lever,
-        width_m=closing_widths(shape.mesh, poses, gripper.max_opening_m),
+        weight_torque_nm=torque,
+        width_m=width,
         extent_x=np.full(n, shape.extents_m[0]),
         extent_y=np.full(n, shape.extents_m[1]),
         extent_z=np.full(n, shape.extents_m[2]),
@@ -221,6 +323,14 @@ def grasp_columns(
         has_opening=np.full(n, float(shape.opening is not None)),
         has_handle=np.full(n, float(shape.has_protrusion)),
         mouth_radius_m=np.full(n, 0.0 if shape.opening is None else shape.opening.inner_radius_m),
+        stroke_m=np.full(n, hand.max_opening_m),
+        finger_force_n=np.full(n, hand.finger_force_n),
+        pad_width_m=np.full(n, hand.pad_size_m[1]),
+        pad_length_m=np.full(n, hand.pad_size_m[2]),
+        finger_length_m=np.full(n, hand.finger_length_m),
+        width_frac=width / max(hand.max_opening_m, 1e-6),
+        weight_per_grip=np.full(n, shape.mass_kg * GRAVITY / grip),
+        torque_per_grip_m=torque / grip,
     )
     return pd.DataFrame(columns)
 

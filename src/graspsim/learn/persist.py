@@ -9,6 +9,13 @@ can read: the training data's sha256, the label it learnt (``target``: ``nominal
 hash, the split, the seed, the chosen three, the metrics, the package versions, and the sha256
 of ``model.skops`` itself, so that a file changed after training is refused too.
 
+``grippers`` lists the hands whose rows trained the saved models (the train part's: a hand the
+gripper split held out is not among them), each with the figures the geometric features read
+(:class:`~graspsim.learn.features.HandFigures`: stroke, force, pads, finger length) and its
+``grasps``; ``dataset.grippers`` names every hand of the data. A card without ``grippers``
+(saved before hands) learnt TIAGo's alone. ``graspsim label --gripper NAME`` compares the
+asked hand with them (:func:`graspsim.learn.apply.unseen_hand`).
+
 A model directory is written under a temporary name beside its target and renamed into place,
 so a crash leaves either the old directory or the new one, never half of one.
 """

@@ -5,11 +5,16 @@ primitives (cylinders, a cylinder with a box handle, a flat disc) in four famili
 side and top grasps around the body plus a share of uniform poses; labels follow geometric
 rules, so the classifiers' scores mean something and can fail:
 
-- ``lift``: the closing width is 10 to 85 mm, the grasp is above 2 cm and the weight's torque
-  about it is below 0.25 N m;
+- ``lift``: the closing width is 10 mm to the hand's stroke less 5 mm (85 mm for TIAGo's), the
+  grasp is above 2 cm and the weight's torque about it is below 0.25 N m per 16 N of the hand's
+  squeeze (0.25 N m for TIAGo's: a stronger hand holds a heavier lever);
 - ``pour``: lift, the object has a mouth and the hand is not over it (more than 1.3 rim radii
   off the mouth's axis, or 2 cm below the rim);
 - ``push``: lift and the approach is within 45 degrees of horizontal.
+
+With ``grippers=("tiago", "panda")`` every object is grasped by each hand, each hand its own
+grasps, labelled by the rules with that hand's figures (``gripper_index``, ``gripper_names`` as
+the dataset reader has them); one hand (the default, TIAGo's) draws what it always drew.
 
 With ``perturb=K`` the dataset also has robust labels shaped like ``generate --perturb K``'s
 (``robust[action]``: ``trials``, ``successes``, ``valid``, ``outcomes``): the rules judged again
@@ -28,7 +33,8 @@ import pandas as pd
 import trimesh
 from scipy.spatial.transform import Rotation
 
-from graspsim.learn.features import grasp_columns
+from graspsim.assets.grippers import DEFAULT_GRIPPER
+from graspsim.learn.features import HandFigures, grasp_columns
 from graspsim.learn.shape import ObjectShape
 
 
@@ -64,10 +70,19 @@ class SyntheticDataset:
     seed: int
     config: dict = field(default_factory=dict)
     robust: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
+    gripper_names: list[str] = field(default_factory=lambda: ["tiago"])
+    # Empty: every grasp the first hand's.
+    gripper_index: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+
+    def __post_init__(self) -> None:
+        if len(self.gripper_index) == 0:
+            self.gripper_index = np.zeros(len(self.poses), dtype=np.int64)
 
     @property
     def sha256(self) -> str:
         digest = hashlib.sha256(self.poses.tobytes() + self.object_index.tobytes())
+        if len(self.gripper_names) > 1:  # one hand hashes as before hands
+            digest.update(np.asarray(self.gripper_index, dtype=np.int64).tobytes())
         for action in self.actions:
             digest.update(self.labels[action].tobytes())
         return digest.hexdigest()
@@ -79,6 +94,7 @@ class SyntheticDataset:
             frame.insert(0, "grasp_index", np.arange(len(self.poses)))
             frame["object"] = [self.objects[i].name for i in self.object_index]
             frame["family"] = [self.objects[i].family for i in self.object_index]
+            frame["gripper"] = [self.gripper_names[i] for i in self.gripper_index]
             frame["action"] = action
             frame["label"] = self.labels[action]
             frame["reason"] = self.reasons[action]
@@ -157,9 +173,10 @@ def _grasps(shape: ObjectShape, n: int, rng: np.random.Generator):
 def rule_labels(cols: pd.DataFrame) -> dict[str, np.ndarray]:
     """The rules of the module docstring on :func:`grasp_columns`' columns."""
     lift = (
-        cols["width_m"].between(0.01, 0.085)
+        (cols["width_m"] >= 0.01)
+        & (cols["width_m"] <= cols["stroke_m"] - 0.005)
         & (cols["z"] > 0.02)
-        & (cols["weight_torque_nm"] < 0.25)
+        & (cols["weight_torque_nm"] < 0.25 * cols["finger_force_n"] / 16.0)
     ).to_numpy()
     clear_of_mouth = (cols["opening_radial_frac"] > 1.3) | (cols["opening_height_m"] < -0.02)
     pour = lift & (cols["has_opening"] > 0).to_numpy() & clear_of_mouth.to_numpy()
@@ -168,13 +185,21 @@ def rule_labels(cols: pd.DataFrame) -> dict[str, np.ndarray]:
 
 
 def robust_rule_labels(
-    shapes: list[ObjectShape], poses: np.ndarray, index: np.ndarray, trials: int, seed: int = 0
+    shapes: list[ObjectShape],
+    poses: np.ndarray,
+    index: np.ndarray,
+    trials: int,
+    seed: int = 0,
+    hands: list[HandFigures] | None = None,
+    hand_index: np.ndarray | None = None,
 ) -> tuple[dict[str, dict[str, np.ndarray]], dict]:
     """The rules in ``trials`` perturbed worlds (``generate --perturb``'s columns) and the
-    ``sim`` config that holds their settings."""
+    ``sim`` config that holds their settings; grasps ordered by (object, hand)."""
     from graspsim.config import PerturbationConfig
     from graspsim.sim.perturb import draw
 
+    hands = hands or [HandFigures.of_spec(DEFAULT_GRIPPER)]
+    hand_index = np.zeros(len(poses), dtype=int) if hand_index is None else hand_index
     config = PerturbationConfig(trials=trials, seed=seed)
     outcomes: dict[str, list[np.ndarray]] = {}
     for k in range(trials):
@@ -182,9 +207,10 @@ def robust_rule_labels(
         moved = np.array([world.executed_pose(pose) for pose in poses])
         cols = pd.concat(
             [
-                grasp_columns(shape, moved[index == i])
+                grasp_columns(shape, moved[(index == i) & (hand_index == h)], hand)
                 for i, shape in enumerate(shapes)
-                if np.any(index == i)
+                for h, hand in enumerate(hands)
+                if np.any((index == i) & (hand_index == h))
             ],
             ignore_index=True,
         )
@@ -204,27 +230,40 @@ def robust_rule_labels(
 
 
 def make_dataset(
-    grasps_per_object: int = 60, seed: int = 0, objects=OBJECTS, perturb: int = 0
+    grasps_per_object: int = 60,
+    seed: int = 0,
+    objects=OBJECTS,
+    perturb: int = 0,
+    grippers: tuple[str, ...] = ("tiago",),
 ) -> SyntheticDataset:
-    """The synthetic dataset: ``grasps_per_object`` grasps of each object, rule labels; with
-    ``perturb`` K > 0, robust labels over K perturbed worlds too (module docstring)."""
+    """The synthetic dataset: ``grasps_per_object`` grasps of each object by each of
+    ``grippers``, rule labels; with ``perturb`` K > 0, robust labels over K perturbed worlds
+    too (module docstring)."""
+    from graspsim.assets.grippers import get_gripper
+
     rng = np.random.default_rng(seed)
     records = [primitive_object(*spec) for spec in objects]
     shapes = [ObjectShape.from_dataset_object(record) for record in records]
-    poses, index, widths, samplers, columns = [], [], [], [], []
+    hands = [HandFigures.of_spec(get_gripper(name)) for name in grippers]
+    poses, index, hand_index, widths, samplers, columns = [], [], [], [], [], []
     for i, shape in enumerate(shapes):
-        p, sampler = _grasps(shape, grasps_per_object, rng)
-        cols = grasp_columns(shape, p)
-        poses.append(p)
-        index.append(np.full(len(p), i))
-        widths.append(np.where(sampler == "uniform", np.nan, cols["width_m"]))
-        samplers.append(sampler)
-        columns.append(cols)
+        for h, hand in enumerate(hands):
+            p, sampler = _grasps(shape, grasps_per_object, rng)
+            cols = grasp_columns(shape, p, hand)
+            poses.append(p)
+            index.append(np.full(len(p), i))
+            hand_index.append(np.full(len(p), h))
+            widths.append(np.where(sampler == "uniform", np.nan, cols["width_m"]))
+            samplers.append(sampler)
+            columns.append(cols)
     labels = rule_labels(pd.concat(columns, ignore_index=True))
     reasons = {a: np.where(v, "valid", "rule") for a, v in labels.items()}
     all_poses, object_index = np.vstack(poses), np.concatenate(index)
+    all_hands = np.concatenate(hand_index).astype(np.int64)
     robust, sim = (
-        robust_rule_labels(shapes, all_poses, object_index, perturb, seed) if perturb else ({}, {})
+        robust_rule_labels(shapes, all_poses, object_index, perturb, seed, hands, all_hands)
+        if perturb
+        else ({}, {})
     )
     return SyntheticDataset(
         actions=list(labels),
@@ -238,4 +277,6 @@ def make_dataset(
         seed=seed,
         config={"sim": sim} if sim else {},
         robust=robust,
+        gripper_names=list(grippers),
+        gripper_index=all_hands,
     )

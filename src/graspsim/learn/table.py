@@ -1,8 +1,15 @@
 """The learning table: one row per (grasp, action) of a dataset, with every feature column.
 
-Rows carry their groups (``grasp``, ``object``, ``family``) so that splits can keep a grasp, an
-object or a family on one side, and the label (``valid``) with the physics' reason. Both feature
-schemas are computed once; a schema picks its columns.
+Rows carry their groups (``grasp``, ``object``, ``family``, ``gripper``) so that splits can keep
+a grasp, an object, a family or a hand on one side, and the label (``valid``) with the physics'
+reason. Both feature schemas are computed once; a schema picks its columns.
+
+``gripper`` is the name of the hand that made and labelled the row's grasp
+(``grasps/gripper_index`` into the file's ``grippers`` table); a file made before hands were
+stored is TIAGo's throughout, as its reader says. Each row's hand columns (and its closing width
+against the stroke) are that hand's (:class:`~graspsim.learn.features.HandFigures`, read from
+the file's stored spec and measured figures, so a file's hands need not be installed here);
+``LabelledTable.hands`` keeps each hand's figures for the model card.
 
 Which actions are rows: every action of the dataset, ``lift`` included. The paper's F covers the
 five actions; ``lift`` is the stability label every other action builds on (an action is rolled
@@ -29,7 +36,7 @@ import pandas as pd
 
 from graspsim.config import Config
 from graspsim.errors import InputError
-from graspsim.learn.features import action_rows, grasp_columns
+from graspsim.learn.features import HandFigures, action_rows, grasp_columns
 from graspsim.learn.shape import ObjectShape
 
 TARGETS = ("nominal", "robust")
@@ -37,14 +44,16 @@ TARGETS = ("nominal", "robust")
 
 @dataclass(frozen=True)
 class LabelledTable:
-    """(grasp, action) rows of a dataset; ``rows`` has ``grasp object family action valid``;
-    ``valid`` is the ``target``'s label; ``valid_threshold``: the robust labels' rate threshold."""
+    """(grasp, action) rows of a dataset; ``rows`` has ``grasp object family gripper action
+    valid``; ``valid`` is the ``target``'s label; ``valid_threshold``: the robust labels' rate
+    threshold; ``hands``: the figures of each hand in ``rows["gripper"]``, by name."""
 
     rows: pd.DataFrame
     actions: tuple[str, ...]
     sha256: str
     target: str = "nominal"
     valid_threshold: float = 0.8
+    hands: tuple[HandFigures, ...] = ()
 
     @classmethod
     def from_dataset(
@@ -65,17 +74,27 @@ class LabelledTable:
         object_index = np.asarray(ds.object_index, dtype=int)
         if len(poses) == 0:
             raise InputError("the dataset holds no grasps")
+        hands = dataset_hands(ds)
+        gripper_index = getattr(ds, "gripper_index", None)
+        gripper_index = (
+            np.zeros(len(poses), dtype=int)
+            if gripper_index is None
+            else np.asarray(gripper_index, dtype=int)
+        )
         parts = []
         for index, obj in enumerate(ds.objects):
-            where = np.flatnonzero(object_index == index)
-            if where.size == 0:
-                continue
-            shape = ObjectShape.from_dataset_object(obj)
-            grasps = grasp_columns(shape, poses[where])
-            grasps.insert(0, "grasp", where)
-            grasps.insert(1, "object", obj.name)
-            grasps.insert(2, "family", obj.family)
-            parts.append(grasps)
+            shape = None
+            for h, hand in enumerate(hands):
+                where = np.flatnonzero((object_index == index) & (gripper_index == h))
+                if where.size == 0:
+                    continue
+                shape = shape or ObjectShape.from_dataset_object(obj)
+                grasps = grasp_columns(shape, poses[where], hand)
+                grasps.insert(0, "grasp", where)
+                grasps.insert(1, "object", obj.name)
+                grasps.insert(2, "family", obj.family)
+                grasps.insert(3, "gripper", hand.name)
+                parts.append(grasps)
         grasps = pd.concat(parts, ignore_index=True).sort_values("grasp", ignore_index=True)
         rows = action_rows(grasps, wanted)
         ids = rows["grasp"].to_numpy()
@@ -96,12 +115,14 @@ class LabelledTable:
             )
         rows["valid"] = rows[f"{target}_valid"].to_numpy(dtype=bool)
         sim = Config.from_dict(dict(getattr(ds, "config", {}) or {}).get("sim", {}))
+        present = set(rows["gripper"])
         return cls(
             rows=rows,
             actions=wanted,
             sha256=str(ds.sha256),
             target=target,
             valid_threshold=float(sim.perturbation.valid_threshold),
+            hands=tuple(hand for hand in hands if hand.name in present),
         )
 
     @classmethod
@@ -123,8 +144,18 @@ class LabelledTable:
             raise InputError(
                 "datasets with different targets or robust thresholds cannot be joined"
             )
+        hands: dict[str, HandFigures] = {}
+        for hand in (h for t in tables for h in t.hands):
+            if hand.name in hands and not hands[hand.name].same_as(hand):
+                raise InputError(
+                    f"the gripper name {hand.name!r} stands for different hands in these datasets"
+                )
+            hands.setdefault(hand.name, hand)
         digest = hashlib.sha256("+".join(t.sha256 for t in tables).encode()).hexdigest()
-        return cls(rows, actions, digest, tables[0].target, tables[0].valid_threshold)
+        return cls(
+            rows, actions, digest, tables[0].target, tables[0].valid_threshold,
+            tuple(hands.values()),
+        )  # fmt: skip
 
     def single_class_actions(self) -> dict[str, str]:
         """Actions whose label never changes here (``{action: "0 of 40 valid"}``)."""
@@ -138,7 +169,7 @@ class LabelledTable:
     def without_actions(self, dropped: Sequence[str]) -> LabelledTable:
         keep = tuple(a for a in self.actions if a not in set(dropped))
         rows = self.rows[self.rows["action"].isin(keep)].reset_index(drop=True)
-        return LabelledTable(rows, keep, self.sha256, self.target, self.valid_threshold)
+        return LabelledTable(rows, keep, self.sha256, self.target, self.valid_threshold, self.hands)
 
     @property
     def has_robust(self) -> bool:
@@ -154,8 +185,45 @@ class LabelledTable:
         return sorted(self.rows["family"].unique())
 
     @property
+    def grippers(self) -> list[str]:
+        """The hands of the rows, in the file's order."""
+        return [hand.name for hand in self.hands]
+
+    @property
     def labels(self) -> np.ndarray:
         return self.rows["valid"].to_numpy(dtype=int)
+
+
+def dataset_hands(ds) -> list[HandFigures]:
+    """The figures of each hand of ``ds``, in ``gripper_index`` order.
+
+    A dataset file's stored hands (``ds.grippers``: spec and the figures measured when it was
+    made; the finger length measured now only where a file made before hands has none); else
+    hands named by ``ds.gripper_names`` (the synthetic dataset's), looked up here; else TIAGo's.
+    """
+    from graspsim.assets.grippers import DEFAULT_GRIPPER, get_gripper
+
+    stored = getattr(ds, "grippers", None)
+    if stored:
+        hands = []
+        for hand in stored:
+            spec = hand.spec
+            length = hand.figures.get("finger_length_m")
+            if length is None:  # a file made before hands were stored: TIAGo's, measured now
+                hands.append(HandFigures.of_spec(hand.materialize()))
+                continue
+            hands.append(
+                HandFigures(
+                    str(spec["name"]),
+                    float(spec["max_opening_m"]),
+                    float(spec["finger_force_n"]),
+                    tuple(float(v) for v in spec["pad_size_m"]),  # type: ignore[arg-type]
+                    float(length),
+                )
+            )
+        return hands
+    names = getattr(ds, "gripper_names", None) or [DEFAULT_GRIPPER.name]
+    return [HandFigures.of_spec(get_gripper(name)) for name in names]
 
 
 def _add_robust_columns(rows: pd.DataFrame, robust: dict, ids: np.ndarray) -> None:

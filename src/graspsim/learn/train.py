@@ -46,9 +46,10 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.pipeline import Pipeline
 from sklearn.utils.validation import has_fit_parameter
 
+from graspsim.assets.grippers import DEFAULT_GRIPPER
 from graspsim.errors import InputError
 from graspsim.learn.evaluate import report
-from graspsim.learn.features import FeatureSchema, get_schema
+from graspsim.learn.features import FeatureSchema, HandFigures, get_schema
 from graspsim.learn.models import CLASSIFIERS, MODEL_NAMES, make_pipeline
 from graspsim.learn.splits import Split, make_split
 from graspsim.learn.table import LabelledTable
@@ -84,6 +85,18 @@ class TrainedModel:
     @property
     def known_objects(self) -> list[str]:
         return list(self.card["dataset"]["objects"])
+
+    @property
+    def known_hands(self) -> list[HandFigures | str]:
+        """The hands whose rows trained the models (the card's ``grippers``): their figures, or
+        a bare name where a card saved before hands has none (such a model learnt TIAGo's)."""
+        hands = self.card.get("grippers")
+        if not hands:
+            return [DEFAULT_GRIPPER.name]
+        return [
+            HandFigures.from_dict(hand) if "finger_length_m" in hand else str(hand["name"])
+            for hand in hands
+        ]
 
     def classifiers(self) -> dict:
         """Every classifier by its report name: the nine, ``vote`` and ``soft_vote``."""
@@ -183,8 +196,10 @@ def train(
 ) -> tuple[TrainedModel, dict]:
     """Run the study on ``table``; return the trained model and the test report (the JSON).
 
-    ``test_groups`` fixes which groups (objects, families) are the test part, see
-    :func:`~graspsim.learn.splits.make_split`. F learns ``table.target``'s label; for the
+    ``test_groups`` fixes which groups (objects, families, hands) are the test part, see
+    :func:`~graspsim.learn.splits.make_split`. The report's ``grippers`` says which hands
+    trained the models and which the test part holds; the card's ``grippers`` keeps the trained
+    hands' figures (:mod:`graspsim.learn.persist`). F learns ``table.target``'s label; for the
     robust target ``weighting`` ``confidence`` weighs rows by :func:`robust_weights`, ``none``
     not at all (a nominal table is never weighted).
     """
@@ -246,6 +261,13 @@ def train(
         for name in MODEL_NAMES
     }
     result["skipped_actions"] = skipped
+    # The hands the saved models learnt from: the train part's (a held-out hand is not one).
+    train_rows = rows.iloc[parts.train]
+    result["grippers"] = {
+        "trained": [h["name"] for h in _trained_hands(table, train_rows)],
+        "test": list(dict.fromkeys(test_rows["gripper"])),
+    }
+    result["warnings"] = _hand_warnings(schema, table)
     trained.card = {
         "target": table.target,
         "weighting": result["weighting"],
@@ -257,7 +279,9 @@ def train(
             "families": table.families,
             "grasps": int(rows["grasp"].nunique()),
             "rows": int(len(rows)),
+            "grippers": list(dict.fromkeys(rows["gripper"])),
         },
+        "grippers": _trained_hands(table, train_rows),
         "features": {**schema.to_dict(), "hash": schema.hash},
         "split": parts.to_dict(rows),
         "seed": seed,
@@ -265,6 +289,30 @@ def train(
         "metrics": result,
     }
     return trained, result
+
+
+def _trained_hands(table: LabelledTable, train_rows: pd.DataFrame) -> list[dict]:
+    """The card's ``grippers``: each hand of the train part, its figures (where the table has
+    them) and how many of its grasps the models learnt from, in the file's order."""
+    figures = {hand.name: hand.to_dict() for hand in table.hands}
+    names = list(dict.fromkeys([*table.grippers, *train_rows["gripper"]]))
+    grasps = train_rows.groupby("gripper")["grasp"].nunique()
+    return [
+        {**figures.get(name, {"name": name}), "grasps": int(grasps[name])}
+        for name in names
+        if name in grasps.index
+    ]
+
+
+def _hand_warnings(schema: FeatureSchema, table: LabelledTable) -> list[str]:
+    """What the report should say about the hands: a schema without hand columns pools them."""
+    hands = list(dict.fromkeys(table.rows["gripper"]))
+    if len(hands) > 1 and not any(c in schema.columns for c in ("stroke_m", "gripper")):
+        return [
+            f"the {schema.id!r} features do not encode the hand: F pools "
+            f"{', '.join(hands)} (--features geometric tells them apart)"
+        ]
+    return []
 
 
 def _weighting_card(table: LabelledTable, weighted: bool) -> dict:
