@@ -202,8 +202,8 @@ def render(rows: list[dict], args: argparse.Namespace, wall_s: float) -> str:
         f"`python experiments/label_census.py --grasps {args.grasps} --workers {args.workers} "
         f"--seed {args.seed}`: {args.grasps} antipodal grasps of each of the "
         f"{len(rows)} built-in objects, labelled for lift and the five actions at the default "
-        f"(`{DEFAULT.fidelity}`) fidelity, in {wall_s / 60:.1f} min of wall time on the 2-core "
-        "development machine. A cell is the share of grasps valid for that action.",
+        f"(`{DEFAULT.fidelity}`) fidelity: {_cost(rows, wall_s)} on the 2-core development "
+        "machine. A cell is the share of grasps valid for that action.",
         "",
         "| object | family | grasps | " + " | ".join(ACTIONS) + " |",
         "|---|---|---|" + "---|" * len(ACTIONS),
@@ -265,7 +265,6 @@ def render_hands(rows: list[dict], hands: tuple[str, ...], args: argparse.Namesp
     """The section of a ``--gripper`` census: each hand's valid fractions side by side, its
     totals per action, its reasons, and the expectations read per hand."""
     by_key = {(r["name"], r["gripper"]): r for r in rows}
-    cpu_s = sum(r["seconds"] for r in rows)
     names = sorted({r["name"] for r in rows}, key=lambda n: (by_key[n, hands[0]]["family"], n))
     order = " / ".join(f"`{h}`" for h in hands)
     lines = [
@@ -276,9 +275,8 @@ def render_hands(rows: list[dict], hands: tuple[str, ...], args: argparse.Namesp
         f"{args.grasps} antipodal grasps of each of the {len(names)} built-in objects, sampled "
         "for that hand (its stroke, pads and palm decide which grasps exist) and labelled for "
         f"lift and the five actions at the default (`{DEFAULT.fidelity}`) fidelity: "
-        f"{cpu_s / 60:.0f} CPU-minutes on the 2-core development machine (the rows are kept "
-        f"with `--rows`, so a run may be resumed; this run's wall time {wall_s / 60:.1f} min). "
-        f"A cell is the share of grasps valid for that action, {order}.",
+        f"{_cost(rows, wall_s)} on the 2-core development machine. A cell is the share of "
+        f"grasps valid for that action, {order}.",
         "",
         "| object | family | grasps | " + " | ".join(ACTIONS) + " |",
         "|---|---|---|" + "---|" * len(ACTIONS),
@@ -340,6 +338,13 @@ def render_hands(rows: list[dict], hands: tuple[str, ...], args: argparse.Namesp
     if HANDS_NOTES:
         lines += ["", *HANDS_NOTES]
     return "\n".join(lines) + "\n"
+
+
+def _cost(rows: list[dict], wall_s: float) -> str:
+    """What the census cost: the workers' CPU time, and this run's wall time (a run that
+    resumed from ``--rows`` did only part of the work)."""
+    cpu_min = sum(r["seconds"] for r in rows) / 60
+    return f"{cpu_min:.0f} CPU-minutes of labelling (this run's wall time {wall_s / 60:.1f} min)"
 
 
 def _load_rows(path: Path | None) -> list[dict]:
