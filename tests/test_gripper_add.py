@@ -9,6 +9,7 @@ import json
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from graspsim.assets.grippers import GRIPPERS, all_grippers, get_gripper
@@ -112,6 +113,37 @@ def test_generate_with_the_user_hand_and_replay_from_the_file(home, tmp_path, ca
     assert main(["replay", str(out), "--index", "0", "--json"]) == 0
     replayed = json.loads(capsys.readouterr().out)
     assert replayed["gripper"] == "rethink" and replayed["match"], replayed
+
+
+def test_the_built_in_hands_and_a_users_generate_replay_and_train(home, tmp_path, capsys):
+    """Issue 11's done-when: tiago, panda, robotiq_2f85 and the added Rethink hand label the same
+    objects in one file, every hand's grasps replay to their labels, and F trains with the
+    user's hand held out."""
+    hands = ["tiago", "panda", "robotiq_2f85", "rethink"]
+    out = tmp_path / "hands.h5"
+    argv = ["generate", "--objects", "coke_can,mug_classic", "--grasps-per-object", "4",
+            "--sampler", "mixed", "--actions", "lift", "--gripper", ",".join(hands), "--seed",
+            "0", "--workers", "2", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    capsys.readouterr()
+    assert main(["inspect", str(out), "--json"]) == 0
+    assert [g["name"] for g in json.loads(capsys.readouterr().out)["gripper"]] == hands
+    import graspsim.dataset as gd
+
+    ds = gd.open(out)
+    for index, name in enumerate(hands):
+        grasp = int(np.flatnonzero(ds.gripper_index == index)[0])
+        assert main(["replay", str(out), "--index", str(grasp), "--json"]) == 0
+        replayed = json.loads(capsys.readouterr().out)
+        assert replayed["gripper"] == name and replayed["match"], replayed
+    model = tmp_path / "model"
+    argv = ["train", str(out), "--out", str(model), "--features", "geometric", "--split",
+            "gripper", "--hold-out", "rethink", "--json"]  # fmt: skip
+    assert main(argv) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["grippers"]["test"] == ["rethink"]
+    card = json.loads((model / "card.json").read_text())
+    assert sorted(g["name"] for g in card["grippers"]) == sorted(hands[:3])
 
 
 def test_built_in_hands_pass_the_checks():
