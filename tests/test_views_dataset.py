@@ -121,6 +121,7 @@ def test_a_job_without_views_records_none():
         ({"views": "3"}, "views must be an integer"),
         ({"image_size": "0x10"}, "image size"),
         ({"depth_noise": "kinect2"}, "unknown depth noise"),
+        ({"view_randomize": "yes"}, "view_randomize"),
     ],
 )
 def test_bad_view_settings_are_refused(change, message):

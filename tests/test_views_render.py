@@ -147,3 +147,22 @@ def test_pose_renders_as_mujoco_s_own_camera_at_that_pose():
         depth = native.render()
     seen = ours.depth > 0
     np.testing.assert_allclose(ours.depth[seen], depth[seen], rtol=1e-5)
+
+
+def test_randomized_looks_change_the_rgb_alone_and_are_undone(world):
+    record, world, renderer = world
+    camera = make_camera("head", record, world.start_object_pose_world(), SIZE, None)
+    plain = renderer.render(world.data, camera)
+    before = (world.model.geom_rgba.copy(), world.model.light_diffuse.copy())
+    looks = [
+        renderer.render(world.data, camera, randomize=np.random.default_rng(s)) for s in (0, 0, 1)
+    ]
+    np.testing.assert_array_equal(looks[0].rgb, looks[1].rgb)  # seeded
+    assert not np.array_equal(looks[0].rgb, looks[2].rgb)
+    assert not np.array_equal(looks[0].rgb, plain.rgb)
+    for view in looks:
+        np.testing.assert_array_equal(view.depth, plain.depth)
+        np.testing.assert_array_equal(view.segmentation, plain.segmentation)
+    np.testing.assert_array_equal(world.model.geom_rgba, before[0])
+    np.testing.assert_array_equal(world.model.light_diffuse, before[1])
+    np.testing.assert_array_equal(renderer.render(world.data, camera).rgb, plain.rgb)

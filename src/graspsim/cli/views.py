@@ -30,7 +30,7 @@ def cmd_observe(args: argparse.Namespace) -> int:
     with stderr_console().status(label):
         arrays = observe(
             record, camera=args.camera, seed=args.seed, depth_noise=args.depth_noise,
-            image_size=size, props=not args.no_props,
+            image_size=size, props=not args.no_props, randomize=args.randomize,
         )  # fmt: skip
         save_view(output, arrays)
     seen = int((arrays["segmentation"] == 1).sum())
@@ -61,5 +61,9 @@ def register(commands: argparse._SubParsersAction) -> None:
         help="default 640x480 (the sensor's; the vertical field of view stays 45 deg)",
     )  # fmt: skip
     observe.add_argument("--no-props", action="store_true", help="hide the bin and the glass")
+    observe.add_argument(
+        "--randomize", action="store_true",
+        help="jitter the lights and colours of the RGB (seeded; depth and segmentation alike)",
+    )  # fmt: skip
     observe.add_argument("-o", "--output", required=True, help="the view .npz to write")
     observe.set_defaults(run=cmd_observe)

@@ -34,6 +34,7 @@ JOB_KEYS = frozenset({
     "objects", "grasps_per_object", "sampler", "uniform_share", "grasps", "actions", "seed",
     "chunk_size", "fidelity", "config", "perturb", "perturb_seed", "perturb_max", "perturb_full",
     "gripper", "views", "image_size", "depth_noise", "view_props",
+    "view_randomize",
 })  # fmt: skip
 # The most perturbed worlds a grasp unless perturb_max (--perturb-max) raises it.
 PERTURB_MAX = 64

@@ -3,7 +3,8 @@ simulated, the first from the TIAGo's head camera, the others seeded shell viewp
 (:mod:`graspsim.views`).
 
 Streams: shell camera k of an object draws from ``default_rng((seed, crc32(name), k, 0))`` and
-its depth noise from ``(seed, crc32(name), k, 1)``, so an object's views depend on the job seed
+its depth noise from ``(seed, crc32(name), k, 1)``, its lighting and colour randomisation
+(``view_randomize``) from ``(seed, crc32(name), k, 2)``, so an object's views depend on the job seed
 and its name alone, not on its place in the job or on the workers. Each object's views are
 committed as one npz under ``<out>.parts/views/`` (atomically) before the merge, so an
 interrupted run re-renders only the objects it had not finished.
@@ -38,18 +39,23 @@ class ViewSettings:
     image_size: tuple[int, int] = DEFAULT_IMAGE_SIZE
     depth_noise: str = "none"
     props: bool = True
+    randomize: bool = False
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        data: dict[str, Any] = {
             "count": self.count,
             "image_size": list(self.image_size),
             "depth_noise": self.depth_noise,
             "props": self.props,
         }
+        if self.randomize:  # absent when off, as in a file made before it
+            data["randomize"] = True
+        return data
 
     @classmethod
     def from_settings(cls, settings: Any) -> ViewSettings:
-        """From a job's keys ``views``, ``image_size`` ("WxH"), ``depth_noise``, ``view_props``;
+        """From a job's keys ``views``, ``image_size`` ("WxH"), ``depth_noise``, ``view_props``,
+        ``view_randomize``;
         :class:`InputError` for bad values."""
         count = settings.get("views", 0)
         if isinstance(count, bool) or not isinstance(count, int):
@@ -64,7 +70,10 @@ class ViewSettings:
         props = settings.get("view_props", True)
         if not isinstance(props, bool):
             raise InputError(f"view_props must be true or false, got {props!r}")
-        return cls(count, image_size, noise, props)
+        randomize = settings.get("view_randomize", False)
+        if not isinstance(randomize, bool):
+            raise InputError(f"view_randomize must be true or false, got {randomize!r}")
+        return cls(count, image_size, noise, props, randomize)
 
 
 def view_rng(seed: int, name: str, view: int, stream: int) -> np.random.Generator:

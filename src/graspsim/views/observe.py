@@ -4,13 +4,14 @@ The scene is the trials' own: :class:`~graspsim.scene.hand_world.TrialWorld` (th
 table, the bin and the target glass; its floating gripper, parked 1.25 m above the table, is
 hidden) with the object settled at rest, so ``T_world_object`` is the pose its grasps were
 labelled at. Randomness: the shell camera draws from ``default_rng((seed, 0))``, the depth noise
-from ``default_rng((seed, 1))``.
+from ``default_rng((seed, 1))``, the lighting and colour randomisation (``randomize``) from
+``default_rng((seed, 2))``.
 
 The npz (written atomically: a temporary file beside it, then a rename) holds ``rgb`` (H, W, 3)
 uint8, ``depth`` (H, W) float32 metres along the optical axis (0: nothing seen),
 ``segmentation`` (H, W) int16, ``segmentation_ids`` (JSON of the class ids), ``intrinsics``
 (3, 3), ``T_world_camera`` (4, 4, OpenCV axes), ``T_world_object`` (4, 4), ``table_height_m``
-and ``meta`` (JSON: object, camera, seed, depth noise, props, image size, field of view).
+and ``meta`` (JSON: object, camera, seed, depth noise, props, randomize, image size, field of view).
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from graspsim.views.cameras import (
 from graspsim.views.noise import apply_depth_noise, noise_model
 from graspsim.views.render import SEGMENT_IDS, View, ViewRenderer
 
-CAMERA_STREAM, NOISE_STREAM = 0, 1
+CAMERA_STREAM, NOISE_STREAM, LOOKS_STREAM = 0, 1, 2
 
 
 def object_centre_world(record: ObjectRecord, T_world_object: np.ndarray) -> np.ndarray:
@@ -70,11 +71,12 @@ def render_view(
     depth_noise: str = "none",
     noise_rng: np.random.Generator | None = None,
     props: bool = True,
+    randomize: np.random.Generator | None = None,
 ) -> View:
     """Render ``world`` (a :class:`TrialWorld`, in the state to be seen) from ``camera``,
-    depth noise applied when asked."""
+    depth noise applied when asked, lights and colours jittered from ``randomize`` if given."""
     model = noise_model(depth_noise)
-    view = renderer.render(world.data, camera, props=props)
+    view = renderer.render(world.data, camera, props=props, randomize=randomize)
     if model is not None:
         rng = noise_rng if noise_rng is not None else np.random.default_rng()
         view.depth = apply_depth_noise(view.depth, camera.intrinsics, rng, model)
@@ -89,6 +91,7 @@ def observe(
     depth_noise: str = "none",
     image_size: tuple[int, int] = DEFAULT_IMAGE_SIZE,
     props: bool = True,
+    randomize: bool = False,
     config: Config = DEFAULT,
 ) -> dict[str, Any]:
     """One view of ``record`` at rest on the trial table, as the arrays of the npz."""
@@ -107,6 +110,7 @@ def observe(
         view = render_view(
             world, renderer, cam, depth_noise=depth_noise,
             noise_rng=np.random.default_rng((seed, NOISE_STREAM)), props=props,
+            randomize=np.random.default_rng((seed, LOOKS_STREAM)) if randomize else None,
         )  # fmt: skip
     fov = field_of_view_deg(cam.intrinsics, *image_size)
     meta = {
@@ -115,6 +119,7 @@ def observe(
         "seed": seed,
         "depth_noise": depth_noise,
         "props": props,
+        "randomize": randomize,
         "image_size": list(image_size),
         "fov_deg": [round(fov[0], 3), round(fov[1], 3)],
     }

@@ -19,6 +19,9 @@ Segmentation. Each pixel's geom is mapped to a class id by what the geom belongs
 3, the bin 4, the target glass 5, a gripper 6 (the trials' floating one is hidden: parked above
 the table, it is no part of the view), contents particles 7, anything else 8; 0 where nothing is
 seen (the sky).
+
+Randomisation (``randomize=rng``): the lights' brightness and each class's colour are jittered
+for the RGB only (:data:`LIGHT_SCALE`, :data:`COLOUR_SCALE`), and put back afterwards.
 """
 
 from __future__ import annotations
@@ -45,6 +48,10 @@ SEGMENT_IDS: dict[str, int] = {
 }
 PROPS = ("bin", "glass")  # what --no-props hides
 RENDER_GROUPS = (0, 1, VISUAL_GROUP)  # what a picture shows (the collision hulls are hidden)
+# Lighting and colour randomisation: every light's (and the headlight's) diffuse scaled by
+# U(0.6, 1.4), each class's colour (and each material's) by U(0.8, 1.2) per channel, clipped.
+LIGHT_SCALE = (0.6, 1.4)
+COLOUR_SCALE = (0.8, 1.2)
 _HIDDEN_GROUP = 5  # a group no view renders: hidden props are moved there while rendering
 
 
@@ -144,10 +151,52 @@ class ViewRenderer:
             eye.frustum_bottom, eye.frustum_top = bottom, top
             eye.orthographic = 0
 
-    def render(self, data: mujoco.MjData, camera: Camera, *, props: bool = True) -> View:
+    def _randomized(self, rng: np.random.Generator) -> dict[str, np.ndarray]:
+        """Jitter the lights and colours (:data:`LIGHT_SCALE`, :data:`COLOUR_SCALE`) in the
+        model; returns what :meth:`_restore` puts back."""
+        model = self.model
+        saved = {
+            "light_diffuse": model.light_diffuse.copy(),
+            "headlight": np.array(model.vis.headlight.diffuse),
+            "geom_rgba": model.geom_rgba.copy(),
+            "mat_rgba": model.mat_rgba.copy(),
+        }
+        model.light_diffuse[:] = np.clip(
+            model.light_diffuse * rng.uniform(*LIGHT_SCALE, (model.nlight, 1)), 0.0, 1.0
+        )
+        model.vis.headlight.diffuse = np.clip(
+            saved["headlight"] * rng.uniform(*LIGHT_SCALE), 0.0, 1.0
+        )
+        # One colour change per class (a table stays one colour), alpha untouched.
+        for label in sorted(set(self.classes.tolist())):
+            scale = rng.uniform(*COLOUR_SCALE, 3)
+            rows = self.classes == label
+            model.geom_rgba[rows, :3] = np.clip(model.geom_rgba[rows, :3] * scale, 0.0, 1.0)
+        if model.nmat:
+            scale = rng.uniform(*COLOUR_SCALE, (model.nmat, 3))
+            model.mat_rgba[:, :3] = np.clip(model.mat_rgba[:, :3] * scale, 0.0, 1.0)
+        return saved
+
+    def _restore(self, saved: dict[str, np.ndarray]) -> None:
+        model = self.model
+        model.light_diffuse[:] = saved["light_diffuse"]
+        model.vis.headlight.diffuse = saved["headlight"]
+        model.geom_rgba[:] = saved["geom_rgba"]
+        model.mat_rgba[:] = saved["mat_rgba"]
+
+    def render(
+        self,
+        data: mujoco.MjData,
+        camera: Camera,
+        *,
+        props: bool = True,
+        randomize: np.random.Generator | None = None,
+    ) -> View:
         """RGB, depth and segmentation of ``data`` seen by ``camera`` (its size must be the
         renderer's); ``props=False`` hides the bin and the target glass. A floating gripper
-        (the trials' hand, parked) is never drawn."""
+        (the trials' hand, parked) is never drawn. ``randomize``: jitter the lights and the
+        colours of the RGB from this generator (depth and segmentation are unchanged; the
+        model is restored afterwards)."""
         if (camera.width, camera.height) != (self.width, self.height):
             raise ValueError(
                 f"camera is {camera.width}x{camera.height}, renderer {self.width}x{self.height}"
@@ -158,7 +207,10 @@ class ViewRenderer:
         hidden = np.flatnonzero(np.isin(self.classes, [SEGMENT_IDS[name] for name in hide]))
         saved = model.geom_group[hidden].copy()
         model.geom_group[hidden] = _HIDDEN_GROUP
+        colours = None
         try:
+            if randomize is not None:
+                colours = self._randomized(randomize)
             option = self._option()
             renderer = self._renderer
             self._place(data, camera, option)
@@ -171,6 +223,8 @@ class ViewRenderer:
             renderer.disable_segmentation_rendering()
         finally:
             model.geom_group[hidden] = saved
+            if colours is not None:
+                self._restore(colours)
         geom = np.where(ids[..., 1] == int(mujoco.mjtObj.mjOBJ_GEOM), ids[..., 0], -1)
         segmentation = self._lookup[geom]  # -1 (nothing) picks the appended background
         depth[segmentation == SEGMENT_IDS["background"]] = 0.0
