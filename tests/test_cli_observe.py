@@ -79,6 +79,15 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(tmp_path, capfd, argv, 
     assert not list(tmp_path.iterdir())
 
 
+def test_an_unwritable_output_is_one_line(tmp_path, capfd):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    argv = ["observe", "coke_can", "--image-size", "32x24", "-o", str(blocker / "view.npz")]
+    assert main(argv) == 2
+    err = capfd.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("error: cannot write"), err
+
+
 def test_output_is_required(capfd):
     with pytest.raises(SystemExit) as raised:
         main(["observe", "coke_can"])

@@ -32,7 +32,10 @@ def cmd_observe(args: argparse.Namespace) -> int:
             record, camera=args.camera, seed=args.seed, depth_noise=args.depth_noise,
             image_size=size, props=not args.no_props, randomize=args.randomize,
         )  # fmt: skip
-        save_view(output, arrays)
+        try:
+            save_view(output, arrays)
+        except OSError as exc:
+            raise InputError(f"cannot write {output}: {exc.strerror or exc}") from None
     seen = int((arrays["segmentation"] == 1).sum())
     print(f"wrote {output}: {args.camera} view of {record.name}, {seen} object pixels")
     return 0
