@@ -119,23 +119,40 @@ def opening_world(world: HandWorld) -> tuple[np.ndarray, np.ndarray]:
     return centre, transform[:3, :3] @ np.asarray(opening.normal)
 
 
-def gripper_points_world(world: HandWorld, per_axis: int = 5) -> np.ndarray:
-    """Points filling every gripper collision box, in world, in the current state."""
+# The mouth check's sampling: at most this far between points along a box's axis. Five points
+# an axis alone leave 50 mm between them on the Franka hand's 204 mm palm, so a palm lying
+# right over a can's 14 mm mouth cylinder fell between them (``not blocked``, intrusion
+# -7.4 mm; 2.1 mm in at 25 mm spacing, 6.6 mm at 4 mm).
+MOUTH_POINT_SPACING_M = 0.004
+
+
+def gripper_points_world(
+    world: HandWorld, per_axis: int = 5, spacing_m: float | None = None
+) -> np.ndarray:
+    """Points filling every gripper collision box, in world, in the current state: ``per_axis``
+    an axis, or, with ``spacing_m``, at least as many as keep them that close (the ``per_axis``
+    grid among them when ``per_axis`` is 5)."""
     m, d = world.model, world.data
-    grid = np.linspace(-1.0, 1.0, per_axis)
-    unit = np.stack(np.meshgrid(grid, grid, grid, indexing="ij"), axis=-1).reshape(-1, 3)
     points = []
     for geom in np.flatnonzero(world.is_gripper_geom & (m.geom_contype > 0)):
+        counts = [per_axis] * 3
+        if spacing_m is not None:  # 4 k + 1 points: the 5-point grid is a subset
+            cells = np.ceil(2.0 * m.geom_size[geom] / (4 * spacing_m)).astype(int)
+            counts = [max(per_axis, 4 * int(c) + 1) for c in cells]
+        axes = [np.linspace(-1.0, 1.0, n) for n in counts]
+        unit = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
         local = unit * m.geom_size[geom]
         rotation = d.geom_xmat[geom].reshape(3, 3)
         points.append(local @ rotation.T + d.geom_xpos[geom])
     return np.vstack(points)
 
 
-def gripper_points_object_frame(world: HandWorld, per_axis: int = 5) -> np.ndarray:
+def gripper_points_object_frame(
+    world: HandWorld, per_axis: int = 5, spacing_m: float | None = None
+) -> np.ndarray:
     """:func:`gripper_points_world`, in the object frame."""
     world_to_object = np.linalg.inv(world.object_pose_world())
-    points = gripper_points_world(world, per_axis)
+    points = gripper_points_world(world, per_axis, spacing_m)
     return points @ world_to_object[:3, :3].T + world_to_object[:3, 3]
 
 
@@ -151,7 +168,7 @@ def _mouth_coordinates(world: HandWorld, inset_m: float) -> tuple[np.ndarray, np
     """Gripper points in the mouth's cylinder coordinates: (along the normal from the rim
     plane, radial distance from the axis, the cylinder's radius)."""
     opening = world.record.require_opening()
-    points = gripper_points_object_frame(world)
+    points = gripper_points_object_frame(world, spacing_m=MOUTH_POINT_SPACING_M)
     axis = np.asarray(opening.normal)
     relative = points - np.asarray(opening.center_m)
     along = relative @ axis
