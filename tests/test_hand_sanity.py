@@ -20,10 +20,12 @@ pours (poured fraction, spilled fraction):
 
 The +x drops (``xfail``, strict, below) are not the hands' grip: the can, held through the
 lift's 1 g tugs with 0.3 mm of slip, leaves the pads in the pour's travel, before the tilt,
-while the hand turns 1.5 rad about the vertical in the time the travel's 0.2 m takes (the
-turn is not part of ``travel_time``: up to 3.6 rad/s); three times the pads' friction (mu 3)
-and noslip iterations do not keep it, the travel at 0.1 m/s does (2F-85 poured 0.94, panda
-0.88). See docs/grippers.md ("The 2F-85's side pour").
+while the hand turns 1.5 rad about the vertical (the can's axis) in the 0.5 s the travel's
+0.26 m takes (up to 3.6 rad/s). Three times the pads' friction (mu 3), noslip iterations or
+a third of the squeeze do not keep it; the time step does: at ``physics.timestep`` 0.001
+(``control_period_steps`` 10) every hand pours the can from either side (0.81 to 0.88 in the
+glass). A 2 ms artefact of the short pads' contact with the turning can (TIAGo's are 110 mm
+long); see docs/grippers.md ("The 2F-85's side pour").
 
 Top grasp, fingers across the lid (intrusion into the mouth's cylinder, 4 mm point spacing):
 tiago 5.6 mm, panda 6.6 mm (-7.4 mm, not blocked, before the mouth check sampled the
@@ -103,13 +105,15 @@ def test_the_can_from_the_side_lifts_and_pours(hand):
         pytest.param(
             "panda",
             marks=pytest.mark.xfail(
-                strict=True, reason="dropped in the pour's fast turn on the way (1 of 8 valid)"
+                strict=True,
+                reason="dropped in the pour's turn at the 2 ms step (1 of 8 valid; 1 ms pours)",
             ),
         ),
         pytest.param(
             "robotiq_2f85",
             marks=pytest.mark.xfail(
-                strict=True, reason="dropped in the pour's fast turn on the way (0 of 8 valid)"
+                strict=True,
+                reason="dropped in the pour's turn at the 2 ms step (0 of 8 valid; 1 ms pours)",
             ),
         ),
     ],
@@ -117,8 +121,8 @@ def test_the_can_from_the_side_lifts_and_pours(hand):
 def test_the_can_from_the_side_pours_when_the_travel_turns_it(hand):
     """The same can approached along +x: the travel turns the hand 90 deg about the vertical
     before the tilt. A person expects every hand to pour it; the Franka hand and the 2F-85 drop
-    it in the turn (module docstring), an open problem this ``xfail`` keeps in view: it fails
-    loudly once they pour it."""
+    it in the turn at the 2 ms time step and pour it at 1 ms (module docstring), an open problem
+    this ``xfail`` keeps in view: it fails loudly once they pour it."""
     lift = _results("coke_can", CAN_SIDE_X, "lift", hand)["lift"]
     assert lift["reason"] == "ok", lift
     valid, reasons = _pour_rate(CAN_SIDE_X, hand)
