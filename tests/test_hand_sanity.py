@@ -39,7 +39,9 @@ spread of the contact patch hold it: 1.40 N m for the Franka hand's 70 N, 0.87 f
 (slip 5.7 to 6.2 mm, 4.5 to 4.8 deg), the 2F-85 lets it slip 2.1 to 3.0 cm in 9 of 9 (TIAGo's
 110 mm pads reach the table there: ``collision``); at x = 0.167 (d = 205 mm, 1.49 N m) both
 panda and TIAGo let it turn (5.2 cm, 16 deg) but panda carries it into the bin in 9 of 9
-(clean ``ok``) and TIAGo in none (``dropped`` 4, ``missed_target`` 5). See docs/grippers.md
+(clean ``ok``) and TIAGo in none (``dropped`` 4, ``missed_target`` 5). At the 1 ms step the
+verdicts stand but the 2F-85's slip at the root is 11.6 mm, inside this test's 2 mm margin:
+the margin holds at the default 2 ms only. See docs/grippers.md
 ("The frying pan by its handle: 70 N and 16 N").
 """
 
