@@ -16,7 +16,7 @@ from graspsim.cli.common import (
 GENERATE_FLAGS = (
     "objects", "grasps_per_object", "sampler", "uniform_share", "grasps", "actions", "seed",
     "chunk_size", "fidelity", "perturb", "perturb_seed", "perturb_max", "perturb_full",
-    "workers", "backend", "ray_address", "out",
+    "workers", "backend", "ray_address", "out", "views", "image_size", "depth_noise",
 )  # fmt: skip
 
 
@@ -27,6 +27,8 @@ def cmd_generate(args: argparse.Namespace) -> int:
     flags["resume"] = True if args.resume else None
     flags["overwrite"] = True if args.overwrite else None
     flags["perturb_full"] = True if args.perturb_full else None
+    flags["view_props"] = False if args.no_view_props else None
+    flags["view_randomize"] = True if args.view_randomize else None
     hands = gripper_names(args.gripper, several=True)  # given twice: refused here
     flags["gripper"] = None if hands is None else ",".join(hands)
     settings = settings_from(args.config, flags)
@@ -85,6 +87,17 @@ def cmd_inspect(args: argparse.Namespace) -> int:
             for h in hands
         )
     )
+    views = summary.get("views")
+    if views:
+        counts = sorted(set(views["count"].values()))
+        each = (f"{counts[0]} of each object" if len(counts) == 1
+                else ", ".join(f"{n} {k}" for n, k in views["count"].items()))  # fmt: skip
+        size = "x".join(map(str, views["image_size"])) if views["image_size"] else "?"
+        extras = "" if views["props"] else ", no props"
+        extras += ", randomized" if views["randomize"] else ""
+        console.print(f"views: {each}, {size}, depth noise {views['depth_noise']}{extras}")
+    else:
+        console.print("views: none (generate --views K renders them)")
     actions = list(summary["actions"])
     table = Table(title="valid grasps per object and action")
     for column in ("object", "family", "grasps", *actions):
@@ -208,6 +221,22 @@ def register(commands: argparse._SubParsersAction) -> None:
     what.add_argument("--perturb-max", type=int, metavar="N", help="refuse --perturb above N (64)")
     what.add_argument("--perturb-full", action="store_true",
                       help="roll every action out in all K worlds (no adaptive stop)")  # fmt: skip
+    seen = generate.add_argument_group("what a robot sees: RGB-D views (docs/views.md)")
+    seen.add_argument(
+        "--views", type=int, metavar="K",
+        help="render K views of each object where its labels are simulated (default 0: none): "
+        "the TIAGo's head camera, then seeded shell cameras; stored under views/<i>",
+    )  # fmt: skip
+    seen.add_argument("--image-size", metavar="WxH", help="the views' size (default 640x480)")
+    seen.add_argument(
+        "--depth-noise", metavar="MODEL",
+        help="none (default) or default: Nguyen et al. 2012's Kinect axial + lateral noise "
+        "with dropout at depth edges",
+    )  # fmt: skip
+    seen.add_argument("--no-view-props", action="store_true",
+                      help="hide the bin and the glass in the views")  # fmt: skip
+    seen.add_argument("--view-randomize", action="store_true",
+                      help="jitter the views' lights and colours (RGB only; seeded)")  # fmt: skip
     how = generate.add_argument_group("how to run it (never changes a label)")
     how.add_argument("--workers", type=positive_int, help="processes (default: all cores)")
     how.add_argument("--backend", choices=["local", "ray"], help="default local")

@@ -1,4 +1,5 @@
-"""``graspsim observe``: one RGB-D view of an object, the way the robot would see it."""
+"""``graspsim observe``: one RGB-D view of an object, the way the robot would see it;
+``graspsim views``: a contact sheet of a dataset's views with its grasps drawn on them."""
 
 from __future__ import annotations
 
@@ -41,6 +42,28 @@ def cmd_observe(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_views(args: argparse.Namespace) -> int:
+    from graspsim.dataset import open as open_dataset
+    from graspsim.dataset.sheet import draw_sheet
+
+    dataset = open_dataset(args.dataset)
+    key = args.object
+    if key not in dataset.object_names and key.isdigit():
+        key = int(key)  # an index
+    with stderr_console().status(f"drawing the views of {args.object}"):
+        drawn = draw_sheet(
+            dataset, key, args.output, action=args.action, top=args.top, dpi=args.dpi
+        )
+    width, height = drawn["size_px"]
+    print(
+        f"wrote {drawn['out']}: {drawn['views']} view{'s' * (drawn['views'] != 1)} of "
+        f"{drawn['object']} ({width}x{height} px), {drawn['action']}: valid "
+        f"{', '.join(map(str, drawn['valid'])) or 'none'}; invalid "
+        f"{', '.join(map(str, drawn['invalid'])) or 'none'}"
+    )
+    return 0
+
+
 def register(commands: argparse._SubParsersAction) -> None:
     observe = add_command(
         commands, "observe",
@@ -70,3 +93,17 @@ def register(commands: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     observe.add_argument("-o", "--output", required=True, help="the view .npz to write")
     observe.set_defaults(run=cmd_observe)
+
+    views = add_command(
+        commands, "views",
+        "draw a contact sheet of a dataset's views of an object: RGB with the best valid and "
+        "invalid grasps as gripper outlines, depth, segmentation",
+        "graspsim views data.h5 --object mug_classic --action pour -o sheet.png",
+    )  # fmt: skip
+    views.add_argument("dataset", metavar="data.h5", help="a dataset made with generate --views K")
+    views.add_argument("--object", required=True, help="the object's name (or index)")
+    views.add_argument("--action", default="lift", help="whose labels pick the grasps (lift)")
+    views.add_argument("--top", type=int, default=3, help="grasps of each kind drawn (3)")
+    views.add_argument("--dpi", type=int, default=90, help="the PNG's resolution (90)")
+    views.add_argument("-o", "--output", required=True, help="the PNG to write")
+    views.set_defaults(run=cmd_views)

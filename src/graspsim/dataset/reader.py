@@ -394,6 +394,27 @@ class Dataset:
         )
         return rows, frames
 
+    def views_summary(self) -> dict[str, Any] | None:
+        """None without views; else ``{"count": {object: K}, "image_size": [W, H],
+        "depth_noise", "props", "randomize"}`` (as the job asked, the counts as stored)."""
+        if not self.has_views:
+            return None
+        asked = self.job.get("views", {})
+        counts = {stored.name: self.view_count(i) for i, stored in enumerate(self.objects)}
+        size = asked.get("image_size")
+        if size is None:  # not in the manifest: read it off a stored view
+            with self._file() as f:
+                shapes = [f[schema.view_path(i, "depth")].shape for i in range(len(self.objects))
+                          if schema.view_path(i, "depth") in f]  # fmt: skip
+            size = [int(shapes[0][2]), int(shapes[0][1])] if shapes else None
+        return {
+            "count": counts,
+            "image_size": None if size is None else [int(v) for v in size],
+            "depth_noise": asked.get("depth_noise", "none"),
+            "props": bool(asked.get("props", True)),
+            "randomize": bool(asked.get("randomize", False)),
+        }
+
     # ------------------------------------------------------------------ tables
 
     def to_frame(self) -> Any:  # a pandas DataFrame (pandas is imported on use)
@@ -465,6 +486,7 @@ class Dataset:
             "gripper": self._gripper_summary(),
             "objects": {},
             "actions": {},
+            "views": self.views_summary(),  # None: made without views
         }
         for i, stored in enumerate(self.objects):
             rows = self.object_index == i
