@@ -11,7 +11,7 @@ import sys
 from collections.abc import Callable, Sequence
 
 import graspsim  # noqa: F401  (chooses the GL backend before mujoco is imported)
-from graspsim.cli import dataset, execute, learn, objects, simulate, tools, views
+from graspsim.cli import dataset, execute, export, learn, objects, simulate, tools, views
 from graspsim.cli.common import EXIT_USAGE, Parser
 from graspsim.errors import InputError
 
@@ -32,7 +32,7 @@ A first dataset, end to end:
 
 Run `graspsim COMMAND --help` for a command's options and an example."""
 
-WORKFLOW = (objects, simulate, views, dataset, learn, execute, tools)
+WORKFLOW = (objects, simulate, views, dataset, export, learn, execute, tools)
 
 
 def build_parser() -> argparse.ArgumentParser:
