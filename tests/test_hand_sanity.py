@@ -14,18 +14,19 @@ pours (poured fraction, spilled fraction):
       panda          8 of 8   0.812 to 0.938, 0 to 0.188
       robotiq_2f85   8 of 8   0.812 to 1.0,   0 to 0.125
     can from the side, approached along +x (test_actions' "can around its body from the side")
-      tiago          8 of 8   0.812 to 0.875, 0 to 0.062
-      panda          1 of 8   7 dropped, at 0.7 to 1.5 deg of tilt
-      robotiq_2f85   0 of 8   8 dropped, at 0.4 to 1.4 deg of tilt
+      tiago          8 of 8
+      panda          8 of 8   (1 of 8 before the travel was timed by its turn: 7 dropped)
+      robotiq_2f85   8 of 8   (0 of 8 before: 8 dropped, at 0.4 to 1.4 deg of tilt)
 
-The +x drops (``xfail``, strict, below) are not the hands' grip: the can, held through the
-lift's 1 g tugs with 0.3 mm of slip, leaves the pads in the pour's travel, before the tilt,
-while the hand turns 1.5 rad about the vertical (the can's axis) in the 0.5 s the travel's
-0.26 m takes (up to 3.6 rad/s). Three times the pads' friction (mu 3), noslip iterations or
-a third of the squeeze do not keep it; the time step does: at ``physics.timestep`` 0.001
-(``control_period_steps`` 10) every hand pours the can from either side (0.81 to 0.88 in the
-glass). A 2 ms artefact of the short pads' contact with the turning can (TIAGo's are 110 mm
-long); see docs/grippers.md ("The 2F-85's side pour").
+Before, the +x pours of the short-padded hands dropped the can, not for their grip: the can,
+held through the lift's 1 g tugs with 0.3 mm of slip, left the pads in the pour's travel,
+before the tilt, while the hand turned 1.5 rad about the vertical (the can's axis) in the
+0.5 s the travel's 0.26 m took (up to 3.6 rad/s). Three times the pads' friction (mu 3),
+noslip iterations or a third of the squeeze did not keep it; a 1 ms time step did, and so
+does a slower turn: the travel now takes at least its turn over ``turn_speed_rad_s`` (0.75
+rad/s on average, 2.1 s for this quarter turn; at 1.0 rad/s the 2F-85 still dropped 2 of 8).
+The 2 ms step's give of the short pads' contact under a fast turn is open; see
+docs/grippers.md ("The side pour: short pads and a fast turn").
 
 Top grasp, fingers across the lid (intrusion into the mouth's cylinder, 4 mm point spacing):
 tiago 5.6 mm, panda 6.6 mm (-7.4 mm, not blocked, before the mouth check sampled the
@@ -100,31 +101,12 @@ def test_the_can_from_the_side_lifts_and_pours(hand):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "hand",
-    [
-        "tiago",
-        pytest.param(
-            "panda",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="dropped in the pour's turn at the 2 ms step (1 of 8 valid; 1 ms pours)",
-            ),
-        ),
-        pytest.param(
-            "robotiq_2f85",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="dropped in the pour's turn at the 2 ms step (0 of 8 valid; 1 ms pours)",
-            ),
-        ),
-    ],
-)
+@pytest.mark.parametrize("hand", HANDS)
 def test_the_can_from_the_side_pours_when_the_travel_turns_it(hand):
     """The same can approached along +x: the travel turns the hand 90 deg about the vertical
-    before the tilt. A person expects every hand to pour it; the Franka hand and the 2F-85 drop
-    it in the turn at the 2 ms time step and pour it at 1 ms (module docstring), an open problem
-    this ``xfail`` keeps in view: it fails loudly once they pour it."""
+    before the tilt. A person expects every hand to pour it; the Franka hand and the 2F-85
+    dropped it while the travel turned them at up to 3.6 rad/s (module docstring); timed by
+    its turn (``turn_speed_rad_s``), they pour it."""
     lift = _results("coke_can", CAN_SIDE_X, "lift", hand)["lift"]
     assert lift["reason"] == "ok", lift
     valid, reasons = _pour_rate(CAN_SIDE_X, hand)

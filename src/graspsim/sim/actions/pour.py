@@ -415,7 +415,11 @@ def plan_pour(
     travel = np.zeros(6)
     travel[:2] = start[:2] - grasp[:2]
     travel[5] = yaw  # turn the tilt axis onto world x on the way
-    schedule.move(travel, travel_time(float(np.linalg.norm(travel[:2])), speed, shortest))
+    # Timed by its turn as well as its distance: at the distance's pace a quarter turn took
+    # 0.5 s (up to 3.6 rad/s), and short pads (the Franka hand's, the 2F-85's) let the can
+    # slide out of them in it at the 2 ms step (docs/grippers.md, "The side pour").
+    seconds = travel_time(float(np.linalg.norm(travel[:2])), speed, shortest)
+    schedule.move(travel, max(seconds, abs(yaw) / settings.turn_speed_rad_s))
     lower = start[2] - (grasp[2] + rise)
     if lower < -1e-3:
         schedule.move(np.array([0, 0, lower, 0, 0, 0]), travel_time(lower, speed, shortest))
