@@ -150,3 +150,27 @@ def test_robust_reports_adaptive_cost_and_agreement_on_a_tiny_run():
     assert len(figures["robust_disagreements"]) == round(
         2 * (1 - figures["robust_full_k_agreement"])
     )
+
+
+def test_views_reports_render_rate_stored_bytes_and_the_job_ratio_on_a_tiny_run():
+    """Two 64x48 views of the can and a one-grasp lift job with and without 2 views: the keys,
+    the counts, and figures the renderer or the writer could break."""
+    from graspsim.bench import views
+
+    figures = views.run(
+        "coke_can", trials=1, views=2, image_size=(64, 48), job_views=2, actions="lift"
+    )
+    assert figures["views_rendered"] == 2 and figures["views_image_size"] == [64, 48]
+    assert figures["views_per_s"] > 0 and figures["views_per_s_noisy"] > 0
+    # A 64x48 view holds 64*48*(3 + 4 + 2) = 27648 bytes raw (and 200 of camera); gzip keeps
+    # some, never none.
+    assert 500 < figures["view_bytes_stored"] < 30000
+    assert figures["views_job_grasps"] == 1 and figures["views_job_views"] == 2
+    assert figures["no_views_job_s"] > 0 and figures["views_job_s"] > 0
+    ratio = figures["views_job_s"] / figures["no_views_job_s"]
+    assert figures["views_job_time_ratio"] == pytest.approx(ratio, rel=0.02)
+    assert figures["views_job_time_ratio"] > 0.5  # the same labelling, plus the views
+    added = figures["views_job_s"] - figures["no_views_job_s"]
+    assert figures["views_added_s_per_object"] == pytest.approx(added, abs=0.02)
+    share = added / (50 * figures["no_views_job_s"])
+    assert figures["views_added_share_default_job_est"] == pytest.approx(share, abs=1e-3)

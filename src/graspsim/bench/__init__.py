@@ -40,6 +40,7 @@ SECTIONS: dict[str, str] = {
     "robust": "graspsim.bench.robust",
     "learning": "graspsim.bench.learning",
     "planning": "graspsim.bench.planning",
+    "views": "graspsim.bench.views",
 }
 # Sections run only when asked for (``--section NAME``; ``grippers`` also by ``--gripper``).
 ON_REQUEST: dict[str, str] = {"grippers": "graspsim.bench.grippers"}
