@@ -224,3 +224,22 @@ def test_bad_sheet_input_is_one_line_exit_2(made, tmp_path, capfd):
     assert main(["views", str(made), "--object", "coke_can", "-o", str(tmp_path)]) == 2
     _one_error_line(capfd, "is a folder")
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="generate/views.py: render_object_views does not pass the view_randomize stream "
+    "(seed, crc32(name), k, 2) to render_view, so view_randomize is recorded but not applied",
+)
+def test_view_randomize_changes_the_rgb_alone(tmp_path):
+    arrays = {}
+    for flag in ([], ["--view-randomize"]):
+        out = tmp_path / f"r{len(flag)}.h5"
+        argv = ["generate", "--objects", "coke_can", "--grasps-per-object", "1", "--actions",
+                "lift", "--views", "1", "--image-size", "48x36", "--workers", "1"]  # fmt: skip
+        assert main([*argv, *flag, "--out", str(out)]) == 0
+        with h5py.File(out, "r") as f:
+            arrays[len(flag)] = {k: f[f"views/0/{k}"][:] for k in ("rgb", "depth", "segmentation")}
+    np.testing.assert_array_equal(arrays[0]["depth"], arrays[1]["depth"])
+    np.testing.assert_array_equal(arrays[0]["segmentation"], arrays[1]["segmentation"])
+    assert np.abs(arrays[0]["rgb"].astype(int) - arrays[1]["rgb"].astype(int)).mean() > 1.0
