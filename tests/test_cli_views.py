@@ -226,11 +226,6 @@ def test_bad_sheet_input_is_one_line_exit_2(made, tmp_path, capfd):
     assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="generate/views.py: render_object_views does not pass the view_randomize stream "
-    "(seed, crc32(name), k, 2) to render_view, so view_randomize is recorded but not applied",
-)
 def test_view_randomize_changes_the_rgb_alone(tmp_path):
     arrays = {}
     for flag in ([], ["--view-randomize"]):

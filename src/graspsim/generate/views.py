@@ -108,6 +108,7 @@ def render_object_views(
                     depth_noise=settings.depth_noise,
                     noise_rng=view_rng(seed, record.name, k, 1),
                     props=settings.props,
+                    randomize=view_rng(seed, record.name, k, 2) if settings.randomize else None,
                 )  # fmt: skip
             )
     return {
