@@ -138,7 +138,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     )  # fmt: skip
     bench.add_argument(
         "--section", action="append", default=None,
-        help="only this section (repeatable): labelling, robust, learning, planning; "
+        help="only this section (repeatable): labelling, robust, learning, planning, views; "
         "grippers (lift trials/s per hand on the same grasps) runs only when asked",
     )  # fmt: skip
     bench.add_argument(
