@@ -23,8 +23,8 @@ held through the lift's 1 g tugs with 0.3 mm of slip, left the pads in the pour'
 before the tilt, while the hand turned 1.5 rad about the vertical (the can's axis) in the
 0.5 s the travel's 0.26 m took (up to 3.6 rad/s). Three times the pads' friction (mu 3),
 noslip iterations or a third of the squeeze did not keep it; a 1 ms time step did, and so
-does a slower turn: the travel now takes at least its turn over ``turn_speed_rad_s`` (0.75
-rad/s on average, 2.1 s for this quarter turn; at 1.0 rad/s the 2F-85 still dropped 2 of 8).
+does a slower turn: the travel now takes at least its turn over ``turn_speed_rad_s`` (0.6
+rad/s on average, 2.6 s for this quarter turn; at 1.0 rad/s the 2F-85 still dropped 2 of 8).
 The 2 ms step's give of the short pads' contact under a fast turn is open; see
 docs/grippers.md ("The side pour: short pads and a fast turn").
 

@@ -185,7 +185,7 @@ class ActionConfig:
     release_wait_s: float = 1.0
     # shared
     move_speed_m_s: float = 0.35
-    turn_speed_rad_s: float = 0.75  # mean turn rate about the vertical of a carry (pour's)
+    turn_speed_rad_s: float = 0.6  # mean turn rate about the vertical of a carry (pour's)
     min_move_s: float = 0.3  # the shortest scripted move, however short the distance
     settle_s: float = 0.3
 
