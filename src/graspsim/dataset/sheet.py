@@ -95,10 +95,10 @@ def _zoom_box(mask: np.ndarray, lines: list[np.ndarray], image_size: tuple[int, 
     image's aspect, inside the image (the whole image where neither is there)."""
     width, height = image_size
     v, u = np.nonzero(mask)
-    points = [np.column_stack([u, v])] + [line for line in lines]
-    points = np.concatenate([p for p in points if len(p)]) if any(len(p) for p in points) else None
-    if points is None:
+    parts = [p for p in [np.column_stack([u, v]), *lines] if len(p)]
+    if not parts:
         return 0.0, float(width), 0.0, float(height)
+    points = np.concatenate(parts)
     low = np.maximum(points.min(axis=0), [0, 0])
     high = np.minimum(points.max(axis=0), [width - 1, height - 1])
     centre, half = (low + high) / 2, np.maximum((high - low) / 2 * 1.15, 12)
