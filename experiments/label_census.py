@@ -344,6 +344,8 @@ def _cost(rows: list[dict], wall_s: float) -> str:
     """What the census cost: the workers' CPU time, and this run's wall time (a run that
     resumed from ``--rows`` did only part of the work)."""
     cpu_min = sum(r["seconds"] for r in rows) / 60
+    if wall_s < 5.0:  # nothing labelled now: every row came from --rows
+        return f"{cpu_min:.0f} CPU-minutes of labelling (the rows of an earlier run, `--rows`)"
     return f"{cpu_min:.0f} CPU-minutes of labelling (this run's wall time {wall_s / 60:.1f} min)"
 
 
