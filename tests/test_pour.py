@@ -148,8 +148,10 @@ def test_a_dropped_pour_records_the_tilt_it_left_the_hand_at():
     rise = np.radians(25)
     along, across_up = (np.array([np.cos(rise), 0, np.sin(rise)]),
                         np.array([-np.sin(rise), 0, np.cos(rise)]))  # fmt: skip
+    # pan_small (340 g) clamped 0.19 m out along its handle: TIAGo's 16 N lets it turn in the
+    # lift and lose it as it tips (6 of 6 perturbed clamps drop it, at 38 to 56 degrees).
     world = TrialWorld.build(get_object("pan_small"), DEFAULT)
-    lift = run_lift(world, _pose([0.143, 0, 0.080], across_up, -along))
+    lift = run_lift(world, _pose([0.19, 0, 0.10], across_up, -along))
     result = pour.run_pour(world, lift)
     assert result.verdict.reason == "dropped"
     assert 0 < result.metrics.drop_tilt_deg < result.metrics.tilt_deg + 1e-6
