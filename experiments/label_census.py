@@ -80,8 +80,45 @@ EXPLAINED: dict[tuple[str, str], str] = {
 
 # Per hand: why its census reads as it does, where a person would ask (written once the census
 # was read; see the section's text).
-HAND_EXPLAINED: dict[str, str] = {}
-HANDS_NOTES: list[str] = []
+HAND_EXPLAINED: dict[str, str] = {
+    "tiago": "Its cells are the section *Census* above (the same rows).",
+    "panda": (
+        "The 70 N squeeze holds what TIAGo's 16 N lets turn: lift valid for bowl_cereal 0.83 "
+        "(TIAGo 0.00), bowl_salad 0.50 (0.00), pan_small 0.88 (0.08), jug_water 0.92 (0.33): the "
+        "weight's torque about the grasp against the pads' friction (docs/grippers.md, *The "
+        "frying pan by its handle*). Its pours are fewer, for three reasons seen. Bodies wider "
+        "than its 80 mm stroke (cup_large 84 mm, the mugs 76 to 100 mm across) leave only wall "
+        "and rim pinches, a finger in the mouth or the palm over it (cup_large: median width "
+        "3 mm, 0 of 24 grasps wider than 40 mm, where TIAGo's 90 mm has 22): `blocked_opening` "
+        "24 of 24. On cup_small (66 mm) 17 of its 24 grasps approach from above near the rim "
+        "(median height 0.86 of the cup's; TIAGo 12), the palm over the mouth: `blocked_opening` "
+        "22. glass_highball and bottle_wine pour none (`spilled` 17 and 19): watched on one "
+        "(glass_highball, the sampler's seed-0 grasp 6), the hand holds the glass at its top and "
+        "its 204 mm housing lies in the stream's path from 45 degrees (`clear_tilt_deg` 44 in "
+        "every variant): 0 of 16 particles reach the glass."
+    ),
+    "robotiq_2f85": (
+        "Its 43.6 N holds between the other two (bowl_cereal 0.54, pan_small 0.21), and its cans "
+        "pour best (coke_can 0.88, can_slim 0.92). It slips more mug grasps in the lift "
+        "(mug_classic and mug_wide 10 of 24; TIAGo 2 and 0, panda 1 and 0): on 16 sampled mug "
+        "grasps, 8 slipped at the 2 ms step and 4 at 1 ms (docs/grippers.md, *The side pour*: "
+        "the step's give of short pads' contact), so about half are the step's; the other half "
+        "are pinches of 11 to 26 mm with the linkage near open, where the Franka hand holds the "
+        "same poses: not explained yet."
+    ),
+}
+HANDS_NOTES: list[str] = [
+    "The sections *Pour: 180 degrees or shallower*, *Pour before and after the pour about the "
+    "lip, and the shake* and *Census under perturbation* were measured before the pour's mouth "
+    "check sampled the hand at 4 mm and its travel was timed by its turn (2026-12-18); they "
+    "are not re-run (the *Census* above is).",
+    "",
+    "Read across the hands, the census says what the issue expected of them: a wider stroke "
+    "or a stronger squeeze holds more of the heavy bodies (bowls, pans, the water jug), and "
+    "shorter fingers and a bulkier palm near the mouth block or spill more pours. The grasps "
+    "are each hand's own (sampled for its stroke, pads and palm), so a cell compares what each "
+    "hand's sampler finds, not the same grasps held by different hands.",
+]
 
 
 def census_object(job: tuple[str, int, int, int, str]) -> dict:
@@ -309,17 +346,22 @@ def render_hands(rows: list[dict], hands: tuple[str, ...], args: argparse.Namesp
         lines.append(f"| `{hand}` | {n} | " + " | ".join(cells) + " |")
     lines += ["", "Read as a person (the expectations of the census above, per hand):", ""]
     for hand in hands:
-        misses = []
+        misses: dict[tuple[str, bool], list[str]] = defaultdict(list)
         for (h, family), valid in sorted(valid_by_family.items()):
             if h != hand:
                 continue
             for action in ACTIONS:
                 expected = expectations(family, action)
                 if expected is not None and (valid[action] > 0) != expected:
-                    misses.append(f"{family} {'has no valid' if expected else 'has valid'} "
-                                  f"`{action}`")  # fmt: skip
+                    misses[family, expected].append(action)
+        parts = []
+        for (family, expected), actions in misses.items():
+            known = all((family, a) in EXPLAINED for a in actions)
+            listed = ", ".join(f"`{a}`" for a in actions)
+            state = "has no valid" if expected else "has valid"
+            parts.append(f"{family} {state} {listed}" + (" (*Census* says why)" if known else ""))
         why = HAND_EXPLAINED.get(hand, "")
-        listed = "; ".join(misses) if misses else "every expectation holds"
+        listed = "; ".join(parts) if parts else "every expectation holds"
         lines.append(f"- **`{hand}`**: {listed}." + (f" {why}" if why else ""))
     for hand in hands:
         lines += ["", f"<details><summary>Why <code>{hand}</code>'s others are invalid "
