@@ -9,8 +9,8 @@ import shutil
 import h5py
 import numpy as np
 import pytest
-import trimesh
 from scipy import ndimage
+from test_views_dataset import assert_object_pixels_on_the_stored_mesh
 
 from graspsim.cli import main
 from graspsim.dataset import open as open_dataset
@@ -51,28 +51,8 @@ def _one_error_line(capfd, message):
 
 def test_generate_views_from_the_cli_lie_on_the_object_mesh(made):
     with h5py.File(made, "r") as f:
-        group = f["views/0"]
-        depth, seg = group["depth"][:], group["segmentation"][:]
-        K, T_wc, T_wo = (
-            group["intrinsics"][:],
-            group["T_world_camera"][:],
-            group["T_world_object"][:],
-        )
-        mesh = trimesh.Trimesh(
-            f["objects/geometry/0/vertices"][:], f["objects/geometry/0/faces"][:]
-        )
-    assert depth.shape == (2, SIZE[1], SIZE[0])
-    mesh.apply_transform(T_wo)
-    for k in range(2):
-        v, u = np.nonzero((seg[k] == 1) & (depth[k] > 0))
-        z = depth[k][v, u]
-        camera = np.column_stack(
-            [(u - K[k, 0, 2]) * z / K[k, 0, 0], (v - K[k, 1, 2]) * z / K[k, 1, 1], z]
-        )
-        world = camera @ T_wc[k, :3, :3].T + T_wc[k, :3, 3]
-        assert len(world) > 20
-        _, distance, _ = trimesh.proximity.closest_point(mesh, world)
-        assert np.median(distance) < 1e-3, (k, np.median(distance))
+        assert f["views/0/depth"].shape == (2, SIZE[1], SIZE[0])
+    assert_object_pixels_on_the_stored_mesh(made, 2)
 
 
 def test_inspect_reports_the_views(made, capsys):

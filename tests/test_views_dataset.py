@@ -48,10 +48,11 @@ def test_the_layout_reads_with_plain_h5py(made):
         assert json.loads(f.attrs["config"])["job"]["views"]["count"] == 3
 
 
-def test_back_projected_object_pixels_lie_on_the_stored_mesh(made):
-    """From the file alone: its intrinsics, extrinsics, segmentation and mesh."""
-    out, _ = made
-    with h5py.File(out, "r") as f:
+def assert_object_pixels_on_the_stored_mesh(path, views: int) -> None:
+    """From the file alone (plain h5py and trimesh): object 0's pixels of each of its ``views``
+    views, back-projected with the file's intrinsics and extrinsics, lie on its stored mesh
+    placed by ``T_world_object`` (median under 1 mm)."""
+    with h5py.File(path, "r") as f:
         group = f["views/0"]
         depth, seg = group["depth"][:], group["segmentation"][:]
         K, T_wc, T_wo = (
@@ -62,8 +63,9 @@ def test_back_projected_object_pixels_lie_on_the_stored_mesh(made):
         mesh = trimesh.Trimesh(
             f["objects/geometry/0/vertices"][:], f["objects/geometry/0/faces"][:]
         )
+    assert len(depth) == views
     mesh.apply_transform(T_wo)
-    for k in range(3):
+    for k in range(views):
         v, u = np.nonzero((seg[k] == 1) & (depth[k] > 0))
         z = depth[k][v, u]
         camera = np.column_stack(
@@ -73,6 +75,11 @@ def test_back_projected_object_pixels_lie_on_the_stored_mesh(made):
         assert len(world) > 20
         _, distance, _ = trimesh.proximity.closest_point(mesh, world)
         assert np.median(distance) < 1e-3, (k, np.median(distance))
+
+
+def test_back_projected_object_pixels_lie_on_the_stored_mesh(made):
+    out, _ = made
+    assert_object_pixels_on_the_stored_mesh(out, 3)
 
 
 def test_the_reader_gives_point_clouds_and_grasps_in_the_camera_frame(made):
