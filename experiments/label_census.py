@@ -257,18 +257,7 @@ def render(rows: list[dict], args: argparse.Namespace, wall_s: float) -> str:
         lines.append(f"| {row['name']} | {row['family']} | {row['grasps']} | " + " | ".join(cells))
     lines += ["", "Why the others are invalid (reason: count):", ""]
     for row in rows:
-        parts = []
-        for action in ACTIONS:
-            counts = {r: n for r, n in row["reasons"].get(action, {}).items() if r != "ok"}
-            if counts:
-                shown = ", ".join(
-                    f"{r} {n}" for r, n in sorted(counts.items(), key=lambda x: -x[1])
-                )
-                parts.append(f"{action}: {shown}")
-        if not row["grasps"]:
-            summary = "no grasp sampled (below)"
-        else:
-            summary = "; ".join(parts) or "all valid"
+        summary = _reasons(row) if row["grasps"] else "no grasp sampled (below)"
         lines.append(f"- **{row['name']}**: {summary}")
     lines += ["", "Read as a person:", ""]
     families = sorted(by_family)
@@ -368,18 +357,23 @@ def render_hands(rows: list[dict], hands: tuple[str, ...], args: argparse.Namesp
                   "(reason: count)</summary>", ""]  # fmt: skip
         for name in names:
             row = by_key[name, hand]
-            parts = []
-            for action in ACTIONS:
-                counts = {r: n for r, n in row["reasons"].get(action, {}).items() if r != "ok"}
-                if counts:
-                    ordered = sorted(counts.items(), key=lambda x: -x[1])
-                    parts.append(f"{action}: " + ", ".join(f"{r} {n}" for r, n in ordered))
-            summary = "; ".join(parts) or "all valid" if row["grasps"] else "no grasp sampled"
+            summary = _reasons(row) if row["grasps"] else "no grasp sampled"
             lines.append(f"- **{name}**: {summary}")
         lines += ["", "</details>"]
     if HANDS_NOTES:
         lines += ["", *HANDS_NOTES]
     return "\n".join(lines) + "\n"
+
+
+def _reasons(row: dict) -> str:
+    """A row's invalid labels, per action: ``reason count``, the most frequent first."""
+    parts = []
+    for action in ACTIONS:
+        counts = {r: n for r, n in row["reasons"].get(action, {}).items() if r != "ok"}
+        if counts:
+            ordered = sorted(counts.items(), key=lambda x: -x[1])
+            parts.append(f"{action}: " + ", ".join(f"{r} {n}" for r, n in ordered))
+    return "; ".join(parts) or "all valid"
 
 
 def _cost(rows: list[dict], wall_s: float) -> str:

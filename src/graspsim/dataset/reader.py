@@ -36,7 +36,7 @@ FRAME_COLUMNS = (
 ROBUST_FRAME_COLUMNS = ("robust_trials", "robust_successes", "robust_rate", "robust_valid")
 
 
-def _h5(path: Path) -> h5py.File:
+def open_hdf5(path: Path) -> h5py.File:
     """The file opened read-only; any failure to open it as HDF5 is an InputError."""
     if not path.is_file():
         raise InputError(f"no such dataset file: {path}")
@@ -82,7 +82,7 @@ class Dataset:
 
     def __init__(self, path: Path) -> None:
         self.path = Path(path)
-        with _h5(self.path) as f:
+        with open_hdf5(self.path) as f:
             self._check(f)
             attrs = f.attrs
             self.format_version = int(attrs["format_version"])
@@ -141,7 +141,7 @@ class Dataset:
                 raise InputError(f"{where}: damaged graspsim dataset (gripper_index out of range)")
 
     def _file(self) -> h5py.File:
-        return _h5(self.path)
+        return open_hdf5(self.path)
 
     def _read_objects(self, f: h5py.File) -> list[StoredObject]:
         group = f[schema.OBJECTS]

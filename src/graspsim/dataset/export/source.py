@@ -12,7 +12,6 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from graspsim.dataset import reader, schema
@@ -43,33 +42,21 @@ def safe_name(name: str) -> str:
 
 def check_meshes(path: Path) -> None:
     """Refuse a file that is not a graspsim dataset or lacks an object's mesh."""
-    if not path.is_file():
-        raise InputError(f"no such dataset file: {path}")
-    try:
-        with h5py.File(path, "r") as f:
-            if f.attrs.get("format") != schema.FORMAT:
-                raise InputError(f"{path}: not a graspsim dataset (no format attribute)")
-            if schema.OBJECT_NAME not in f:
-                raise InputError(f"{path}: damaged graspsim dataset (no {schema.OBJECT_NAME})")
-            names = f[schema.OBJECT_NAME].asstr()[:]
-            for i, name in enumerate(names):
-                shape = f"{schema.OBJECTS}/{schema.geometry_path(i)}"
-                if f"{shape}/vertices" not in f or f"{shape}/faces" not in f:
-                    raise InputError(
-                        f"{path}: object {name!r} has no stored mesh ({shape}); export writes "
-                        "each object's mesh, regenerate the file with this graspsim"
-                    )
-                if f[f"{shape}/vertices"].shape[0] < 3 or f[f"{shape}/faces"].shape[0] < 1:
-                    raise InputError(f"{path}: object {name!r} has an empty stored mesh")
-    except OSError as exc:
-        text = str(exc)
-        if "signature" in text:
-            why = "not an HDF5 file"
-        elif "truncated" in text:
-            why = "truncated HDF5 file (an interrupted copy or write?)"
-        else:
-            why = f"unreadable HDF5 file ({text})"
-        raise InputError(f"{path}: {why}") from None
+    with reader.open_hdf5(path) as f:
+        if f.attrs.get("format") != schema.FORMAT:
+            raise InputError(f"{path}: not a graspsim dataset (no format attribute)")
+        if schema.OBJECT_NAME not in f:
+            raise InputError(f"{path}: damaged graspsim dataset (no {schema.OBJECT_NAME})")
+        names = f[schema.OBJECT_NAME].asstr()[:]
+        for i, name in enumerate(names):
+            shape = f"{schema.OBJECTS}/{schema.geometry_path(i)}"
+            if f"{shape}/vertices" not in f or f"{shape}/faces" not in f:
+                raise InputError(
+                    f"{path}: object {name!r} has no stored mesh ({shape}); export writes "
+                    "each object's mesh, regenerate the file with this graspsim"
+                )
+            if f[f"{shape}/vertices"].shape[0] < 3 or f[f"{shape}/faces"].shape[0] < 1:
+                raise InputError(f"{path}: object {name!r} has an empty stored mesh")
 
 
 def open_source(path: Path) -> reader.Dataset:
