@@ -19,10 +19,14 @@ from graspsim.cli.simulate import PERTURB_MAX
 METRIC_COLUMNS = ("accuracy", "balanced_accuracy", "precision", "recall", "f1")
 
 
-def _table(path: str, target: str = "nominal"):
+def _table(path: str, target: str = "nominal", features: str = "paper"):
+    """The learning table of a dataset: (grasp, view, action) rows for the observed features,
+    (grasp, action) rows for the others."""
     from graspsim import dataset
     from graspsim.learn.table import LabelledTable
 
+    if features == "observed":
+        return LabelledTable.from_dataset_views(dataset.open(path), target=target)
     return LabelledTable.from_dataset(dataset.open(path), target=target)
 
 
@@ -86,7 +90,7 @@ def cmd_train(args: argparse.Namespace) -> int:
     held_out = _held_out(args)
     console = stderr_console()
     with console.status(f"reading {args.data} and computing features"):
-        table = _table(args.data, args.target)
+        table = _table(args.data, args.target, args.features)
     _check_held_out(table, args.split, held_out)
     with console.status(
         f"training nine classifiers ({args.features} features, {args.split} split, "
@@ -121,7 +125,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     target = args.target or model.target  # a model is scored against the label it learnt
     with stderr_console().status(f"reading {args.data} and computing features"):
         try:
-            table = _table(args.data, target)
+            table = _table(args.data, target, model.schema.id)
         except InputError as exc:
             if args.target is None and target == "robust" and "--perturb" in str(exc):
                 raise InputError(
@@ -172,6 +176,57 @@ def _label_perturbation(args: argparse.Namespace):
     return perturbation_config(args.perturb, args.perturb_seed, args.perturb_max).perturbation
 
 
+def _label_observation(args: argparse.Namespace, perturbation, gripper) -> int:
+    """``label --observation``: grasps of an object known only by one depth view."""
+    from graspsim.assets.objects import get_object
+    from graspsim.cli.simulate import robust_text
+    from graspsim.errors import InputError
+    from graspsim.learn.apply import rank_observed_grasps, unseen_hand
+    from graspsim.learn.features import HandFigures
+    from graspsim.learn.persist import load_model
+    from graspsim.views.observation import load_observation
+
+    if args.verify and args.object is None:
+        raise InputError("--verify on a view needs --object NAME: the true object physics grasps")
+    if args.object is not None and not args.verify:
+        raise InputError("--object with --observation names the true object for --verify: add "
+                         "--verify, or leave --object out")  # fmt: skip
+    observation = load_observation(args.observation)
+    record = get_object(args.object) if args.object is not None else None
+    model = load_model(Path(args.model))
+    unseen = unseen_hand(model, HandFigures.of_spec(gripper))
+    if unseen is not None:
+        if args.strict:
+            raise InputError(f"{unseen} (--strict)")
+        sys.stderr.write(f"warning: {unseen}\n")
+    with stderr_console().status(f"sampling and classifying {args.n} grasps on the view") as status:
+        on_verified = lambda i: status.update(f"physics on grasp {i} of {args.top}")  # noqa: E731
+        result = rank_observed_grasps(
+            model, observation, args.action, n=args.n, top=args.top, seed=args.seed,
+            gripper=gripper, verify_record=record, on_verified=on_verified,
+            perturbation=perturbation,
+        )  # fmt: skip
+    if args.json:
+        print_json(result)
+        return 0
+    name = result["object"] or Path(args.observation).name
+    print(
+        f"{name} (one view), {args.action}: {result['feasible']} of {result['sampled']} "
+        f"candidates feasible (the vote: at least 2 of 3); the best {len(result['grasps'])}:"
+    )
+    for grasp in result["grasps"]:
+        pose = " ".join(f"{v:.4f}" for v in grasp["pose_world"])
+        physics = grasp.get("physics")
+        verdict = "" if physics is None else f"  physics: {physics['reason']}"
+        if physics is not None and "robust" in physics:
+            verdict += " · " + robust_text(physics["robust"])
+        print(f"  score {grasp['score']:.3f}  world pose {pose}{verdict}")
+    if result["verified"] is not None:
+        v = result["verified"]
+        print(f"physics confirms {v['confirmed']} of {v['checked']} (with the true {args.object})")
+    return 0
+
+
 def cmd_label(args: argparse.Namespace) -> int:
     from graspsim.assets.objects import get_object
     from graspsim.cli.simulate import robust_text
@@ -184,6 +239,11 @@ def cmd_label(args: argparse.Namespace) -> int:
     check_action(args.action)
     perturbation = _label_perturbation(args)  # refused before loading or sampling anything
     gripper = gripper_spec(args.gripper)
+    if args.observation is not None:
+        return _label_observation(args, perturbation, gripper)
+    if args.object is None:
+        raise InputError("name the object (--object NAME), or give a view of it (--observation "
+                         "view.npz)")  # fmt: skip
     model = load_model(Path(args.model))
     record = get_object(args.object)
     check_applicable(model, record, args.action)
@@ -246,9 +306,11 @@ def register(commands: argparse._SubParsersAction) -> None:
         "part instead of drawn ones, e.g. --split gripper --hold-out panda",
     )  # fmt: skip
     train.add_argument(
-        "--features", choices=["paper", "geometric"], default="paper",
+        "--features", choices=["paper", "geometric", "observed"], default="paper",
         help="paper: pose + label-encoded object and action; geometric: the object's shape and "
-        "the hand's figures, transfers to objects and hands never seen",
+        "the hand's figures, transfers to objects and hands never seen; observed: only what one "
+        "depth view shows, a row per (grasp, view) of a file made with --views K (for "
+        "`label --observation`)",
     )  # fmt: skip
     train.add_argument(
         "--target", choices=["nominal", "robust"], default="nominal",
@@ -277,10 +339,20 @@ def register(commands: argparse._SubParsersAction) -> None:
     label = add_command(
         commands, "label", "rank sampled grasps of an object for an action by the vote",
         "graspsim label model --object mug_classic --action pour -n 200 --top 10 --verify "
-        "--perturb 8 --json",
+        "--perturb 8 --json\n  graspsim label observed_model --observation view.npz --action pour "
+        "--verify --object mug_classic",
     )  # fmt: skip
     label.add_argument("model", metavar="MODEL_DIR")
-    label.add_argument("--object", required=True, help="a built-in or imported object")
+    label.add_argument(
+        "--object", default=None,
+        help="a built-in or imported object; with --observation, the true object for --verify",
+    )  # fmt: skip
+    label.add_argument(
+        "--observation", metavar="VIEW.npz", default=None,
+        help="an object known only by one depth view (`graspsim observe`, or an npz with depth, "
+        "mask or segmentation, intrinsics, T_world_camera, table_height_m): a model of "
+        "--features observed ranks grasps sampled on it; poses in the world and camera frames",
+    )  # fmt: skip
     label.add_argument("--action", required=True, help="lift, clean, serve, pour, push or pull")
     label.add_argument("-n", type=positive_int, default=200, help="grasps to sample")
     label.add_argument("--top", type=positive_int, default=10, help="how many to return")

@@ -32,8 +32,8 @@ from graspsim.learn.shape import ObjectShape
 from graspsim.learn.train import TrainedModel
 
 
-def check_applicable(model: TrainedModel, record: ObjectRecord, action: str) -> None:
-    """Refuse an action F was not trained for, or an object a ``paper`` model cannot encode."""
+def check_action_known(model: TrainedModel, action: str) -> None:
+    """Refuse an action F was not trained for, saying why when training left it out."""
     if action not in model.actions:
         skipped = model.card.get("skipped_actions", {})
         why = (
@@ -44,6 +44,16 @@ def check_applicable(model: TrainedModel, record: ObjectRecord, action: str) -> 
         raise InputError(
             f"the model was not trained for {action!r}{why}; it knows {', '.join(model.actions)}"
         )
+
+
+def check_applicable(model: TrainedModel, record: ObjectRecord, action: str) -> None:
+    """Refuse an action F was not trained for, or an object a ``paper`` model cannot encode."""
+    if model.schema.id == "observed":
+        raise InputError(
+            "the model was trained on observed features: it ranks grasps on a depth view, "
+            "given with --observation view.npz"
+        )
+    check_action_known(model, action)
     if model.schema.encodes_object and record.name not in model.known_objects:
         raise InputError(
             f"a 'paper' model label-encodes the objects it was trained on and has no code for "
@@ -110,17 +120,7 @@ def rank_grasps(
     rows = grasp_columns(ObjectShape.from_record(record), grasps.poses, hand)
     rows["object"] = record.name
     rows["family"] = record.family
-    needed = [action] + (["lift"] if action != "lift" and "lift" in model.actions else [])
-    votes, scores = [], []
-    for name in needed:
-        X = rows.assign(action=name)[model.schema.columns]
-        votes.append(model.vote.votes(X).sum(axis=1))
-        scores.append(model.soft_vote.valid_score(X))
-    passed = np.all([2 * v > len(model.selected) for v in votes], axis=0)
-    score = np.min(scores, axis=0)
-    votes = votes[0]
-    feasible = np.flatnonzero(passed)
-    ranked = feasible[np.argsort(-score[feasible], kind="stable")][:top]
+    feasible, ranked, score, votes = vote_rank(model, rows, action, top)
     chosen: list[dict[str, Any]] = [
         {
             "pose": [round(float(v), 6) for v in grasps.poses[i]],
@@ -143,6 +143,134 @@ def rank_grasps(
     return result
 
 
+def rank_observed_grasps(
+    model: TrainedModel,
+    observation,
+    action: str,
+    *,
+    n: int = 200,
+    top: int = 10,
+    seed: int = 0,
+    gripper: GripperSpec | None = None,
+    verify_record: ObjectRecord | None = None,
+    on_verified: Callable[[int], None] | None = None,
+    perturbation: PerturbationConfig | None = None,
+) -> dict:
+    """Grasps of an object known only by ``observation`` (a checked
+    :class:`~graspsim.views.observation.Observation`): candidates sampled on its points
+    (:func:`graspsim.sampling.observed.sample_observed_grasps`), ranked by the vote on their
+    ``observed`` features, as :func:`rank_grasps` ranks mesh candidates. ``{"object" (the view's
+    name, or None), "action", "gripper", "sampled", "feasible", "grasps": [{"pose_world",
+    "pose_camera", "score", "votes"}], "verified"}``; poses are pose7 (quaternion scalar-last).
+
+    ``verify_record``: physics on the top ``top`` with that (true) object at rest in the trial
+    world, where the view was taken (each pick gains ``physics``).
+    """
+    from graspsim.frames import matrix_to_pose7
+    from graspsim.learn.observed import observed_columns
+    from graspsim.sampling.observed import sample_observed_grasps
+
+    if model.schema.id != "observed":
+        raise InputError(
+            f"the model was trained on {model.schema.id!r} features, which read the object's "
+            "record: train with --features observed (on a dataset with --views K) to label a view"
+        )
+    check_action_known(model, action)
+    if perturbation is not None and (verify_record is None or perturbation.trials < 1):
+        raise InputError("robust rates need --verify and at least one perturbed world")
+    hand_spec = gripper or DEFAULT_GRIPPER
+    world = None
+    if verify_record is not None:  # refused before any sampling when the view is of another
+        world, T_world_object = _verification_world(observation, verify_record, hand_spec)
+    grasps = sample_observed_grasps(observation, n, seed=seed, gripper=hand_spec)
+    if len(grasps) == 0:
+        raise InputError(
+            "no candidate grasp was found on the view: no two visible surfaces face each other "
+            "within the hand's opening with the open hand clear of what the view shows"
+        )
+    rows = observed_columns(observation, grasps.T_world_grasp, HandFigures.of_spec(hand_spec))
+    feasible, ranked, score, votes = vote_rank(model, rows, action, top)
+    T_camera_world = observation.T_camera_world
+    chosen: list[dict[str, Any]] = [
+        {
+            "pose_world": _rounded(matrix_to_pose7(grasps.T_world_grasp[i])),
+            "pose_camera": _rounded(matrix_to_pose7(T_camera_world @ grasps.T_world_grasp[i])),
+            "score": round(float(score[i]), 4),
+            "votes": int(votes[i]),
+        }
+        for i in ranked
+    ]
+    result = {
+        "object": observation.object_name,
+        "action": action,
+        "gripper": hand_spec.name,
+        "sampled": len(grasps),
+        "feasible": int(len(feasible)),
+        "grasps": chosen,
+        "verified": None,
+    }
+    if verify_record is not None:
+        T_object_world = np.linalg.inv(T_world_object)
+        poses = [matrix_to_pose7(T_object_world @ grasps.T_world_grasp[i]) for i in ranked]
+        result["verified"] = _verify(
+            world, verify_record, action, chosen, perturbation, on_verified, poses
+        )
+    return result
+
+
+# A view's object pose further than these from the true object's rest pose is of another scene.
+POSE_MATCH_M = 0.01
+POSE_MATCH_DEG = 5.0
+
+
+def _verification_world(observation, record: ObjectRecord, gripper: GripperSpec):
+    """The trial world of ``record`` and the object's rest pose there, refused when the view
+    names another object or poses it elsewhere."""
+    from graspsim.scene.hand_world import TrialWorld
+
+    if observation.object_name is not None and observation.object_name != record.name:
+        raise InputError(
+            f"the view is of {observation.object_name!r}, not {record.name!r}: --verify "
+            "--object must name the object the view shows"
+        )
+    world = TrialWorld.build(record, gripper=gripper)
+    T_world_object = world.start_object_pose_world()
+    if observation.T_world_object is not None:
+        shift = float(np.linalg.norm(observation.T_world_object[:3, 3] - T_world_object[:3, 3]))
+        relative = observation.T_world_object[:3, :3].T @ T_world_object[:3, :3]
+        turn = float(np.degrees(np.arccos(np.clip((np.trace(relative) - 1) / 2, -1, 1))))
+        if shift > POSE_MATCH_M or turn > POSE_MATCH_DEG:
+            raise InputError(
+                f"the view's T_world_object is {shift * 1000:.0f} mm and {turn:.0f} deg from "
+                f"{record.name!r} at rest in the trial world: physics would grasp elsewhere"
+            )
+    return world, T_world_object
+
+
+def _rounded(values) -> list[float]:
+    return [round(float(v), 6) for v in values]
+
+
+def vote_rank(
+    model: TrainedModel, rows, action: str, top: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(feasible, ranked, score, votes)`` of candidate ``rows`` (the model's columns but the
+    action): the rows that pass the vote for ``action`` (and for ``lift`` when the model learnt
+    it: module docstring), the best ``top`` of them by score, every row's score (the smaller
+    soft vote) and votes for ``action``."""
+    needed = [action] + (["lift"] if action != "lift" and "lift" in model.actions else [])
+    votes, scores = [], []
+    for name in needed:
+        X = rows.assign(action=name)[model.schema.columns]
+        votes.append(model.vote.votes(X).sum(axis=1))
+        scores.append(model.soft_vote.valid_score(X))
+    passed = np.all([2 * v > len(model.selected) for v in votes], axis=0)
+    score = np.min(scores, axis=0)
+    feasible = np.flatnonzero(passed)
+    ranked = feasible[np.argsort(-score[feasible], kind="stable")][:top]
+    return feasible, ranked, score, votes[0]
+
+
 def _verify(
     world,
     record: ObjectRecord,
@@ -150,21 +278,24 @@ def _verify(
     chosen: list[dict[str, Any]],
     perturbation: PerturbationConfig | None,
     on_verified: Callable[[int], None] | None,
+    poses_object: list | None = None,
 ) -> dict[str, Any]:
-    """Physics on each pick (``grasp["physics"]``, in place); the counts of the report."""
+    """Physics on each pick (``grasp["physics"]``, in place); the counts of the report. The
+    picks' poses in the object frame are ``poses_object`` (default: each pick's ``pose``)."""
     from graspsim.sim.label import label_grasp
     from graspsim.sim.perturb import robust_labels
 
     confirmed, robust = 0, []
     for i, grasp in enumerate(chosen):
         try:
-            labelled = label_grasp(record, grasp["pose"], action, world=world)
+            pose = grasp["pose"] if poses_object is None else poses_object[i]
+            labelled = label_grasp(record, pose, action, world=world)
             physics = labelled["results"][action]
             grasp["physics"] = {"valid": bool(physics["valid"]), "reason": physics["reason"]}
             if perturbation is not None:
                 # The checked (normalised) pose, as the nominal trial ran it.
-                pose = np.asarray(labelled["pose"], dtype=float)
-                tally = robust_labels(world, pose, [action], perturbation)
+                checked = np.asarray(labelled["pose"], dtype=float)
+                tally = robust_labels(world, checked, [action], perturbation)
                 grasp["physics"]["robust"] = tally.rate(action).to_dict()
         except InputError as exc:  # e.g. wider than the gripper opens: physics refuses it
             grasp["physics"] = {"valid": False, "reason": f"refused: {exc}"}

@@ -10,6 +10,10 @@ A row of the learning table is one (grasp, action) pair. Two schemas choose its 
   size, mass and mouth, and the hand's figures (its stroke, squeeze, pads and fingers). No
   names, so it applies to objects, and hands, it never saw.
 
+A third schema, ``observed`` (:mod:`graspsim.learn.observed`), reads no record at all: its
+columns come from one depth view of the object (its visible points, the table) and the hand,
+so F acts on what a camera sees (``graspsim label MODEL --observation view.npz``).
+
 The ``paper`` schema carries no hand: it is the paper's vector, kept as the paper's baseline
 (and its hash unchanged, so a paper model saved before hands still loads). A label code for the
 hand would add nothing a name code of the object does not already fail at: it could not encode
@@ -70,6 +74,7 @@ from scipy.spatial.transform import Rotation
 
 from graspsim.assets.grippers import DEFAULT_GRIPPER, GripperSpec
 from graspsim.errors import InputError
+from graspsim.learn.observed import OBSERVED_COLUMNS
 from graspsim.learn.shape import ObjectShape
 
 POSE_COLUMNS = ("x", "y", "z", "qx", "qy", "qz", "qw")
@@ -152,6 +157,8 @@ SCHEMAS = {
     "geometric": FeatureSchema(
         "geometric", 2, (*POSE_COLUMNS, *GEOMETRIC_COLUMNS, *HAND_COLUMNS), ("action",), "onehot"
     ),
+    # From one depth view alone (graspsim.learn.observed): rows are (grasp, view, action).
+    "observed": FeatureSchema("observed", 1, OBSERVED_COLUMNS, ("action",), "onehot"),
 }
 
 

@@ -63,13 +63,7 @@ class LabelledTable:
         ``valid`` being the ``target``'s label (``nominal`` or ``robust``)."""
         if target not in TARGETS:
             raise InputError(f"unknown target {target!r} (choose from {', '.join(TARGETS)})")
-        wanted = tuple(ds.actions if actions is None else actions)
-        unknown = [a for a in wanted if a not in ds.actions]
-        if unknown:
-            raise InputError(
-                f"the dataset has no labels for {', '.join(unknown)} "
-                f"(it has {', '.join(ds.actions)})"
-            )
+        wanted = _wanted_actions(ds, actions)
         poses = np.asarray(ds.poses, dtype=float)
         object_index = np.asarray(ds.object_index, dtype=int)
         if len(poses) == 0:
@@ -96,7 +90,65 @@ class LabelledTable:
                 grasps.insert(3, "gripper", hand.name)
                 parts.append(grasps)
         grasps = pd.concat(parts, ignore_index=True).sort_values("grasp", ignore_index=True)
-        rows = action_rows(grasps, wanted)
+        return cls._labelled(ds, action_rows(grasps, wanted), wanted, target, hands)
+
+    @classmethod
+    def from_dataset_views(
+        cls, ds, actions: Sequence[str] | None = None, target: str = "nominal"
+    ) -> LabelledTable:
+        """Rows of the ``observed`` features (:mod:`graspsim.learn.observed`): one per (grasp,
+        view, action) of a dataset with views whose view shows something between the grasp's
+        pads, with the view's index (``view``) and camera (``camera``: head or shell)."""
+        from graspsim.learn.observed import MIN_CLOSING_POINTS, observed_columns
+        from graspsim.views.cloud import grasps_in_camera
+        from graspsim.views.observation import Observation
+
+        if target not in TARGETS:
+            raise InputError(f"unknown target {target!r} (choose from {', '.join(TARGETS)})")
+        wanted = _wanted_actions(ds, actions)
+        if not getattr(ds, "has_views", False):
+            raise InputError(
+                "the observed features are learnt from views: generate the dataset with "
+                "--views K (and --depth-noise default, the input F will see)"
+            )
+        poses = np.asarray(ds.poses, dtype=float)
+        object_index = np.asarray(ds.object_index, dtype=int)
+        gripper_index = np.asarray(ds.gripper_index, dtype=int)
+        hands = dataset_hands(ds)
+        parts = []
+        for index, obj in enumerate(ds.objects):
+            for view in range(ds.view_count(index)):
+                arrays = ds.view(index, view)
+                observation = Observation.from_arrays(arrays, f"view {view} of {obj.name}")
+                T_world_object = np.asarray(arrays["T_world_object"], dtype=float)
+                for h, hand in enumerate(hands):
+                    where = np.flatnonzero((object_index == index) & (gripper_index == h))
+                    if where.size == 0:
+                        continue
+                    # grasps_in_camera with the identity camera: the grasps in the world.
+                    T_world_grasp = grasps_in_camera(poses[where], T_world_object, np.eye(4))
+                    grasps = observed_columns(observation, T_world_grasp, hand)
+                    seen = (grasps["closing_points"] >= MIN_CLOSING_POINTS).to_numpy()
+                    grasps = grasps[seen].reset_index(drop=True)
+                    grasps.insert(0, "grasp", where[seen])
+                    grasps.insert(1, "object", obj.name)
+                    grasps.insert(2, "family", obj.family)
+                    grasps.insert(3, "gripper", hand.name)
+                    grasps.insert(4, "view", view)
+                    grasps.insert(5, "camera", str(arrays.get("camera", "")))
+                    parts.append(grasps)
+        if not parts or sum(len(p) for p in parts) == 0:
+            raise InputError("no view shows any grasp of the dataset between the pads")
+        grasps = pd.concat(parts, ignore_index=True).sort_values(
+            ["grasp", "view"], ignore_index=True
+        )
+        return cls._labelled(ds, action_rows(grasps, wanted), wanted, target, hands)
+
+    @classmethod
+    def _labelled(
+        cls, ds, rows: pd.DataFrame, wanted: tuple[str, ...], target: str, hands: list
+    ) -> LabelledTable:
+        """``rows`` (each with its ``grasp`` and ``action``) with the labels of the dataset."""
         ids = rows["grasp"].to_numpy()
         rows["nominal_valid"] = np.zeros(len(rows), dtype=bool)
         rows["reason"] = ""
@@ -192,6 +244,16 @@ class LabelledTable:
     @property
     def labels(self) -> np.ndarray:
         return self.rows["valid"].to_numpy(dtype=int)
+
+
+def _wanted_actions(ds, actions: Sequence[str] | None) -> tuple[str, ...]:
+    wanted = tuple(ds.actions if actions is None else actions)
+    unknown = [a for a in wanted if a not in ds.actions]
+    if unknown:
+        raise InputError(
+            f"the dataset has no labels for {', '.join(unknown)} (it has {', '.join(ds.actions)})"
+        )
+    return wanted
 
 
 def dataset_hands(ds) -> list[HandFigures]:

@@ -93,6 +93,43 @@ def grasps_in_camera(
     return T_camera_object @ T_object_grasp
 
 
+def voxel_downsample(points: np.ndarray, voxel_m: float) -> np.ndarray:
+    """One point per occupied ``voxel_m`` cube: the mean of the points in it (M, 3), in the
+    order of the cubes' first points. A near camera's dense pixels and a far one's sparse ones
+    then give the same density, and the noise is averaged within a cube."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(points) == 0:
+        return points
+    keys = np.floor(points / voxel_m).astype(np.int64)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    sums = np.zeros((len(first), 3))
+    np.add.at(sums, inverse, points)
+    means = sums / np.bincount(inverse, minlength=len(first))[:, None]
+    return means[np.argsort(first, kind="stable")]
+
+
+def estimate_normals(points: np.ndarray, viewpoint: np.ndarray, k: int = 16) -> np.ndarray:
+    """Unit normals (N, 3) of a cloud seen from ``viewpoint``: at each point the eigenvector of
+    the smallest eigenvalue of its ``k`` nearest neighbours' covariance (the plane they lie
+    in), turned to face the viewpoint (a surface the camera sees faces it: outward)."""
+    from scipy.spatial import cKDTree
+
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(points) < 3:
+        raise ValueError("a normal needs at least 3 points")
+    k = min(k, len(points))
+    _, neighbours = cKDTree(points).query(points, k=k)
+    local = points[neighbours] - points[neighbours].mean(axis=1, keepdims=True)
+    covariance = np.einsum("nki,nkj->nij", local, local)
+    _, vectors = np.linalg.eigh(covariance)
+    normals = vectors[:, :, 0]
+    towards = np.asarray(viewpoint, dtype=np.float64) - points
+    flip = np.einsum("ij,ij->i", normals, towards) < 0
+    normals[flip] *= -1
+    return normals
+
+
 def segment_ids(view: Mapping[str, Any]) -> dict[str, int]:
     """The class ids of a stored view (its ``segmentation_ids`` JSON)."""
     raw = view["segmentation_ids"]
@@ -122,8 +159,10 @@ def view_point_cloud(
 __all__ = [
     "FRAMES",
     "back_project",
+    "estimate_normals",
     "grasps_in_camera",
     "point_cloud",
     "segment_ids",
     "view_point_cloud",
+    "voxel_downsample",
 ]
