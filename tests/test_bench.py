@@ -162,6 +162,7 @@ def test_views_reports_render_rate_stored_bytes_and_the_job_ratio_on_a_tiny_run(
     )
     assert figures["views_rendered"] == 2 and figures["views_image_size"] == [64, 48]
     assert figures["views_per_s"] > 0 and figures["views_per_s_noisy"] > 0
+    assert figures["observed_candidates"] > 0 and figures["observed_candidates_s"] > 0
     # A 64x48 view holds 64*48*(3 + 4 + 2) = 27648 bytes raw (and 200 of camera); gzip keeps
     # some, never none.
     assert 500 < figures["view_bytes_stored"] < 30000

@@ -21,6 +21,12 @@ same grasps).
   and their ratio (``views = 4`` over ``views = 0``); ``views_job_grasps``: grasps per run;
 - ``views_added_s_per_object``: the views' added wall seconds per object (a fixed cost: the
   object's trial world and ``views`` renders, whatever its grasps);
+- ``observed_candidates_s``, ``observed_features_s``, ``observed_candidates``: what ``label
+  --observation`` spends before its vote, per object (the median): 200 candidates sampled on
+  one noisy head view (:func:`graspsim.sampling.observed.sample_observed_grasps`, the view
+  checked and its cloud made first, outside the clock) and their ``observed`` features, and how
+  many candidates the view gave (fewer than 200 where it shows fewer pairs). The vote of three
+  fitted classifiers on 200 rows adds a few milliseconds (``docs/study.md`` times the whole);
 - ``views_added_share_default_job_est``: an estimate, not a measurement, of the views' added
   share of the default job's time (50 grasps per object): ``views_added_s_per_object`` over 50
   times the ``views = 0`` run's wall seconds per grasp (its start-up included, so a little low).
@@ -87,6 +93,39 @@ def render_rate(
     return count / max(elapsed, 1e-9), count
 
 
+def observed_ranking_cost(
+    names: tuple[str, ...], seed: int, config: Config = DEFAULT, candidates: int = 200
+) -> dict[str, Any]:
+    """The median seconds of sampling ``candidates`` on a noisy head view of each object and of
+    their features, and the median count sampled (module docstring)."""
+    import numpy as np
+
+    from graspsim.assets.grippers import DEFAULT_GRIPPER
+    from graspsim.learn.features import HandFigures
+    from graspsim.learn.observed import observed_columns
+    from graspsim.sampling.observed import sample_observed_grasps
+    from graspsim.views.observation import Observation
+    from graspsim.views.observe import observe
+
+    hand = HandFigures.of_spec(DEFAULT_GRIPPER)
+    sampling, features, counts = [], [], []
+    for name in names:
+        arrays = observe(get_object(name), seed=seed, depth_noise="default", config=config)
+        observation = Observation.from_arrays(arrays, f"the head view of {name}")
+        started = time.perf_counter()
+        grasps = sample_observed_grasps(observation, candidates, seed=seed, config=config)
+        sampled = time.perf_counter()
+        observed_columns(observation, grasps.T_world_grasp, hand)
+        sampling.append(sampled - started)
+        features.append(time.perf_counter() - sampled)
+        counts.append(len(grasps))
+    return {
+        "observed_candidates_s": round(float(np.median(sampling)), 3),
+        "observed_features_s": round(float(np.median(features)), 3),
+        "observed_candidates": int(np.median(counts)),
+    }
+
+
 def stored_view_bytes(path: Path) -> tuple[int, int]:
     """``(bytes, views)``: the HDF5 storage of ``/views`` and how many views it holds."""
     total, count = 0, 0
@@ -124,7 +163,7 @@ def run(
         get_object(name)  # unknown names refused before any work
     per_object = views or (QUICK_VIEWS if quick else FULL_VIEWS)
     grasps = trials or (QUICK_GRASPS if quick else FULL_GRASPS)
-    steps, done = 4, 0
+    steps, done = 5, 0
 
     def step(what: str) -> None:
         nonlocal done
@@ -150,6 +189,8 @@ def run(
             seconds[count] = time.perf_counter() - started
             step(f"generate --views {count}")
         stored, stored_views = stored_view_bytes(Path(folder) / f"views_{job_views}.h5")
+    observed = observed_ranking_cost(names, seed, config)
+    step("candidates and features on a view")
     added_per_object = (seconds[job_views] - seconds[0]) / len(names)
     per_grasp = seconds[0] / (grasps * len(names))  # the job's wall time per grasp, all in
     return {
@@ -164,6 +205,7 @@ def run(
         "views_job_s": round(seconds[job_views], 2),
         "views_job_time_ratio": round(seconds[job_views] / max(seconds[0], 1e-9), 3),
         "views_added_s_per_object": round(added_per_object, 2),
+        **observed,
         "views_added_share_default_job_est": round(
             added_per_object / max(DEFAULT_GRASPS_PER_OBJECT * per_grasp, 1e-9), 4
         ),

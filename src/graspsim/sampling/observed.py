@@ -8,7 +8,8 @@ normal ``n1``:
 1. an opposite contact is a visible point ``p2`` with ``min_width <= |p2 - p1| <= max_width``
    (the hand's opening less ``width_clearance_m``) and both normals in the friction cone about
    the contact axis ``u = (p2 - p1) / |p2 - p1|`` as the mesh sampler asks (``angle(-n1, u)``
-   and ``angle(n2, u) <= atan(mu)``); one drawn at random among them. Not the ray along
+   and ``angle(n2, u) <= atan(mu)``); one at random among those that pass of
+   ``PARTNER_DRAWS`` points drawn at random. Not the ray along
    ``-n1``: a view shows a can's near half, and the point opposite a visible one is hidden
    unless both lie on the silhouette; a chord between two visible points close to it is a
    grasp the pads take all the same;
@@ -30,7 +31,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
 from graspsim.assets.grippers import DEFAULT_GRIPPER, GripperSpec
@@ -41,6 +41,8 @@ from graspsim.sampling.antipodal import contact_depth_range, frame_from_axes, sp
 from graspsim.views.observation import Observation
 
 MAX_POINTS_IN_HAND = 2
+PARTNER_DRAWS = 256  # random partners tried per seed point
+MIN_SEEDS = 32  # seed points per round, however few candidates are asked for
 MAX_ROUNDS = 20
 STREAM = 0x0B5E  # the observed sampler's stream, apart from the mesh sampler's
 
@@ -69,31 +71,33 @@ def contact_pairs(
     points: np.ndarray,
     normals: np.ndarray,
     seeds: np.ndarray,
-    tree: cKDTree,
     min_width_m: float,
     max_width_m: float,
     friction_mu: float,
     rng: np.random.Generator,
 ) -> list[tuple[np.ndarray, np.ndarray, float]]:
     """``(centre, axis, width)`` of one contact pair per seed point that has any (module
-    docstring, 1): a partner drawn at random among the visible points that pass."""
+    docstring, 1): of ``PARTNER_DRAWS`` points drawn at random, one of those that pass."""
     cos_limit = np.cos(np.arctan(friction_mu))
+    partners = rng.integers(0, len(points), size=(len(seeds), PARTNER_DRAWS))
+    offsets = points[partners] - points[seeds][:, None]  # (s, m, 3)
+    width = np.linalg.norm(offsets, axis=2)
+    axes = offsets / np.maximum(width, 1e-12)[..., None]
+    passes = (
+        (width >= min_width_m)
+        & (width <= max_width_m)
+        & (np.einsum("smi,si->sm", axes, -normals[seeds]) >= cos_limit)
+        & (np.einsum("smi,smi->sm", axes, normals[partners]) >= cos_limit)
+    )
+    # One passing partner per seed, chosen at random: the largest of random keys among passes.
+    keys = np.where(passes, rng.random(passes.shape), -1.0)
+    best = keys.argmax(axis=1)
     pairs = []
-    for i in seeds:
-        p1, n1 = points[i], normals[i]
-        near = np.asarray(tree.query_ball_point(p1, max_width_m), dtype=int)
-        offsets = points[near] - p1
-        width = np.linalg.norm(offsets, axis=1)
-        keep = width >= min_width_m
-        near, offsets, width = near[keep], offsets[keep], width[keep]
-        axes = offsets / width[:, None]
-        cones = (axes @ -n1 >= cos_limit) & (
-            np.einsum("ij,ij->i", normals[near], axes) >= cos_limit
+    for s in np.flatnonzero(passes.any(axis=1)):
+        j = partners[s, best[s]]
+        pairs.append(
+            ((points[seeds[s]] + points[j]) / 2, axes[s, best[s]], float(width[s, best[s]]))
         )
-        if not cones.any():
-            continue
-        k = rng.choice(np.flatnonzero(cones))
-        pairs.append(((p1 + points[near[k]]) / 2, axes[k], float(width[k])))
     return pairs
 
 
@@ -134,19 +138,17 @@ def sample_observed_grasps(
     settings = config.sampler
     rng = np.random.default_rng([seed, STREAM])
     points, normals = observation.points_world, observation.normals_world
-    tree = cKDTree(points)
     volume = open_hand_volume(gripper)
     max_width = gripper.max_opening_m - settings.width_clearance_m
     max_depth = contact_depth_range(settings, gripper)
-    pairs_per_round = max(2 * count // settings.approaches_per_pair, 4)
+    pairs_per_round = max(2 * count // settings.approaches_per_pair, MIN_SEEDS)
     found, widths = [], []
     for _ in range(MAX_ROUNDS):
         seeds = rng.choice(len(points), size=min(pairs_per_round, len(points)), replace=False)
         candidates = []
         for centre, axis, width in contact_pairs(
-            points, normals, seeds, tree, settings.min_width_m, max_width, settings.friction_mu,
-            rng,
-        ):  # fmt: skip
+            points, normals, seeds, settings.min_width_m, max_width, settings.friction_mu, rng
+        ):
             if rng.random() < 0.5:
                 axis = -axis  # the hand is symmetric: both closing signs are the same contacts
             for approach in spread_approaches(axis, settings.approaches_per_pair, rng):

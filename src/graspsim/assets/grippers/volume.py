@@ -37,7 +37,7 @@ class HandVolume:
     def contains(self, points_grasp: np.ndarray, margin_m: float = 0.0) -> np.ndarray:
         """(n,) True where a point (grasp frame, (n, 3)) lies in a box grown by ``margin_m``."""
         points = np.asarray(points_grasp, dtype=float).reshape(-1, 3)
-        local = np.einsum("kji,knj->kni", self.rotations, points[None] - self.centres[:, None])
+        local = (points[None] - self.centres[:, None]) @ self.rotations  # R^T q per box
         inside = np.all(np.abs(local) <= self.half_sizes[:, None] + margin_m, axis=2)
         return inside.any(axis=0)
 
@@ -55,13 +55,14 @@ class HandVolume:
         """
         points = np.asarray(points_grasp, dtype=float).reshape(-1, 3)
         half = self.half_sizes[:, None] + margin_m  # (k, 1, 3)
-        local = np.einsum("kji,knj->kni", self.rotations, points[None] - self.centres[:, None])
+        local = (points[None] - self.centres[:, None]) @ self.rotations  # R^T q per box
         rate = self.rotations[:, 2, :][:, None, :]  # R^T e_z: the third row of R, (k, 1, 3)
         moving = np.abs(rate) > 1e-12
-        safe = np.where(moving, rate, 1.0)
-        a, b = (-half - local) / safe, (half - local) / safe
-        low = np.where(moving, np.minimum(a, b), np.where(np.abs(local) <= half, -np.inf, np.inf))
-        high = np.where(moving, np.maximum(a, b), np.where(np.abs(local) <= half, np.inf, -np.inf))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            a, b = (-half - local) / rate, (half - local) / rate
+        still = np.where(np.abs(local) <= half, -np.inf, np.inf)  # an axis the sweep keeps
+        low = np.where(moving, np.minimum(a, b), still)
+        high = np.where(moving, np.maximum(a, b), -still)
         enter = np.maximum(low.max(axis=2), 0.0)
         leave = np.minimum(high.min(axis=2), sweep_m)
         return (enter <= leave).any(axis=0)
