@@ -23,7 +23,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import time
@@ -179,6 +178,7 @@ def main() -> None:
         subprocess.run(command, check=True)
 
     from graspsim import dataset
+    from graspsim.bench import cpu_model
     from graspsim.learn.table import LabelledTable
     from graspsim.learn.train import train
 
@@ -217,7 +217,7 @@ def main() -> None:
         "",
         f"Written {datetime.now(UTC):%Y-%m-%d %H:%M} UTC by `python experiments/"
         f"observed_study.py --data {args.data.name} --workers {args.workers}` in "
-        f"{(time.time() - began) / 60:.1f} min on {os.cpu_count()} cores ({_cpu()}).",
+        f"{(time.time() - began) / 60:.1f} min on {os.cpu_count()} cores ({cpu_model()}).",
         "",
         "The dataset (seed 0; sha256 `" + ds.sha256 + "`):",
         "",
@@ -271,16 +271,6 @@ def main() -> None:
     ]
     write_section(args.doc, HEADING, "\n".join(lines) + "\n")
     print(f"wrote {args.doc}", file=sys.stderr)
-
-
-def _cpu() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 if __name__ == "__main__":

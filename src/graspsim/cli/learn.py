@@ -179,7 +179,6 @@ def _label_perturbation(args: argparse.Namespace):
 def _label_observation(args: argparse.Namespace, perturbation, gripper) -> int:
     """``label --observation``: grasps of an object known only by one depth view."""
     from graspsim.assets.objects import get_object
-    from graspsim.cli.simulate import robust_text
     from graspsim.errors import InputError
     from graspsim.learn.apply import rank_observed_grasps, unseen_hand
     from graspsim.learn.features import HandFigures
@@ -210,26 +209,41 @@ def _label_observation(args: argparse.Namespace, perturbation, gripper) -> int:
         print_json(result)
         return 0
     name = result["object"] or Path(args.observation).name
-    print(
+    _print_ranking(
         f"{name} (one view), {args.action}: {result['feasible']} of {result['sampled']} "
-        f"candidates feasible (the vote: at least 2 of 3); the best {len(result['grasps'])}:"
-    )
+        f"candidates feasible", result, "pose_world", "world pose",
+    )  # fmt: skip
+    return 0
+
+
+def _print_ranking(header: str, result: dict, pose_key: str, pose_label: str) -> None:
+    """The picks of ``label``, each with its physics verdict when verified, and the counts."""
+    from graspsim.cli.simulate import robust_text
+
+    print(f"{header} (the vote: at least 2 of 3); the best {len(result['grasps'])}:")
     for grasp in result["grasps"]:
-        pose = " ".join(f"{v:.4f}" for v in grasp["pose_world"])
+        pose = " ".join(f"{v:.4f}" for v in grasp[pose_key])
         physics = grasp.get("physics")
         verdict = "" if physics is None else f"  physics: {physics['reason']}"
         if physics is not None and "robust" in physics:
             verdict += " · " + robust_text(physics["robust"])
-        print(f"  score {grasp['score']:.3f}  world pose {pose}{verdict}")
-    if result["verified"] is not None:
-        v = result["verified"]
-        print(f"physics confirms {v['confirmed']} of {v['checked']} (with the true {args.object})")
-    return 0
+        print(f"  score {grasp['score']:.3f}  {pose_label} {pose}{verdict}")
+    if result["verified"] is None:
+        return
+    v = result["verified"]
+    print(f"physics confirms {v['confirmed']} of {v['checked']}")
+    if "robust" in v:
+        r = v["robust"]
+        mean = "–" if r["mean_rate"] is None else f"{r['mean_rate']:.2f}"
+        worlds = f"up to {r['trials']}" if r["adaptive"] else str(r["trials"])
+        print(
+            f"robustly valid (rate >= {r['valid_threshold']:g} over {worlds} perturbed "
+            f"worlds): {r['robust_valid']} of {v['checked']}, mean rate {mean}"
+        )
 
 
 def cmd_label(args: argparse.Namespace) -> int:
     from graspsim.assets.objects import get_object
-    from graspsim.cli.simulate import robust_text
     from graspsim.errors import InputError
     from graspsim.learn.apply import check_applicable, rank_grasps, unseen_hand
     from graspsim.learn.features import HandFigures
@@ -263,28 +277,10 @@ def cmd_label(args: argparse.Namespace) -> int:
     if args.json:
         print_json(result)
         return 0
-    print(
-        f"{record.name}, {args.action}: {result['feasible']} of {result['sampled']} sampled grasps "
-        f"feasible (the vote: at least 2 of 3); the best {len(result['grasps'])}:"
-    )
-    for grasp in result["grasps"]:
-        pose = " ".join(f"{v:.4f}" for v in grasp["pose"])
-        physics = grasp.get("physics")
-        verdict = "" if physics is None else f"  physics: {physics['reason']}"
-        if physics is not None and "robust" in physics:
-            verdict += " · " + robust_text(physics["robust"])
-        print(f"  score {grasp['score']:.3f}  pose {pose}{verdict}")
-    if result["verified"] is not None:
-        v = result["verified"]
-        print(f"physics confirms {v['confirmed']} of {v['checked']}")
-        if "robust" in v:
-            r = v["robust"]
-            mean = "–" if r["mean_rate"] is None else f"{r['mean_rate']:.2f}"
-            worlds = f"up to {r['trials']}" if r["adaptive"] else str(r["trials"])
-            print(
-                f"robustly valid (rate >= {r['valid_threshold']:g} over {worlds} perturbed "
-                f"worlds): {r['robust_valid']} of {v['checked']}, mean rate {mean}"
-            )
+    _print_ranking(
+        f"{record.name}, {args.action}: {result['feasible']} of {result['sampled']} sampled "
+        "grasps feasible", result, "pose", "pose",
+    )  # fmt: skip
     return 0
 
 

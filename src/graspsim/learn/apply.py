@@ -121,23 +121,8 @@ def rank_grasps(
     rows["object"] = record.name
     rows["family"] = record.family
     feasible, ranked, score, votes = vote_rank(model, rows, action, top)
-    chosen: list[dict[str, Any]] = [
-        {
-            "pose": [round(float(v), 6) for v in grasps.poses[i]],
-            "score": round(float(score[i]), 4),
-            "votes": int(votes[i]),
-        }
-        for i in ranked
-    ]
-    result = {
-        "object": record.name,
-        "action": action,
-        "gripper": hand.name,
-        "sampled": len(grasps),
-        "feasible": int(len(feasible)),
-        "grasps": chosen,
-        "verified": None,
-    }
+    chosen = [{"pose": _rounded(grasps.poses[i]), **_scored(score, votes, i)} for i in ranked]
+    result = _report(record.name, action, hand.name, len(grasps), len(feasible), chosen)
     if verify:
         result["verified"] = _verify(world, record, action, chosen, perturbation, on_verified)
     return result
@@ -191,24 +176,17 @@ def rank_observed_grasps(
     rows = observed_columns(observation, grasps.T_world_grasp, HandFigures.of_spec(hand_spec))
     feasible, ranked, score, votes = vote_rank(model, rows, action, top)
     T_camera_world = observation.T_camera_world
-    chosen: list[dict[str, Any]] = [
+    chosen = [
         {
             "pose_world": _rounded(matrix_to_pose7(grasps.T_world_grasp[i])),
             "pose_camera": _rounded(matrix_to_pose7(T_camera_world @ grasps.T_world_grasp[i])),
-            "score": round(float(score[i]), 4),
-            "votes": int(votes[i]),
+            **_scored(score, votes, i),
         }
         for i in ranked
     ]
-    result = {
-        "object": observation.object_name,
-        "action": action,
-        "gripper": hand_spec.name,
-        "sampled": len(grasps),
-        "feasible": int(len(feasible)),
-        "grasps": chosen,
-        "verified": None,
-    }
+    result = _report(
+        observation.object_name, action, hand_spec.name, len(grasps), len(feasible), chosen
+    )
     if verify_record is not None:
         T_object_world = np.linalg.inv(T_world_object)
         poses = [matrix_to_pose7(T_object_world @ grasps.T_world_grasp[i]) for i in ranked]
@@ -249,6 +227,25 @@ def _verification_world(observation, record: ObjectRecord, gripper: GripperSpec)
 
 def _rounded(values) -> list[float]:
     return [round(float(v), 6) for v in values]
+
+
+def _scored(score: np.ndarray, votes: np.ndarray, i: int) -> dict[str, Any]:
+    return {"score": round(float(score[i]), 4), "votes": int(votes[i])}
+
+
+def _report(
+    name: str | None, action: str, gripper: str, sampled: int, feasible: int, chosen: list
+) -> dict[str, Any]:
+    """The result of a ranking, before physics (``verified`` None)."""
+    return {
+        "object": name,
+        "action": action,
+        "gripper": gripper,
+        "sampled": sampled,
+        "feasible": int(feasible),
+        "grasps": chosen,
+        "verified": None,
+    }
 
 
 def vote_rank(
