@@ -53,11 +53,24 @@ def cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _single_file(args: argparse.Namespace) -> bool:
+    """One file named with --name: the import of one mesh (else a batch)."""
+    return args.name is not None and len(args.sources) == 1 and args.manifest is None
+
+
 def cmd_add(args: argparse.Namespace) -> int:
     from graspsim.assets.mesh_import import ImportRequest, add_user_object
+    from graspsim.errors import InputError
 
+    if not _single_file(args):
+        if args.name is not None:
+            raise InputError("--name names one mesh: give one file without --manifest, or name "
+                             "each file in the manifest's name column")  # fmt: skip
+        return _add_batch(args)
+    if args.family is None:
+        raise InputError("--family is needed with --name (cup, mug, glass, ... or other)")
     request = ImportRequest(
-        mesh_path=Path(args.mesh),
+        mesh_path=Path(args.sources[0]),
         name=args.name,
         family=args.family,
         scale=args.scale,
@@ -88,6 +101,49 @@ def cmd_add(args: argparse.Namespace) -> int:
             shell = "closed" if part["closed"] else "open"
             print(f"    part {index}: {part['faces']} faces, {shell}: {part['method']}{size}")
     return 0
+
+
+def _add_batch(args: argparse.Namespace) -> int:
+    """``objects add DIR|GLOB... [--manifest FILE.csv]``: every file, refused ones reported."""
+    import sys
+
+    from rich.progress import Progress
+
+    from graspsim.assets.batch_import import plan_batch, run_batch
+
+    defaults = {"family": args.family, "scale": None if args.scale == 1.0 else args.scale,
+                "up": args.up, "opening": args.opening, "wall": args.wall,
+                "density": args.density, "overwrite": args.overwrite}  # fmt: skip
+    items, notes = plan_batch(
+        args.sources, Path(args.manifest) if args.manifest else None, defaults
+    )
+    for note in notes:
+        sys.stderr.write(f"warning: {note}\n")
+    with Progress(console=stderr_console(), transient=True) as progress:
+        task = progress.add_task(f"importing {len(items)} meshes", total=len(items))
+
+        def advance(entry: dict) -> None:
+            progress.update(task, advance=1, description=f"{entry['status']} {entry['name']}")
+
+        entries = run_batch(items, workers=args.workers, on_done=advance)
+    refused = [e for e in entries if e["status"] == "refused"]
+    for entry in refused:
+        sys.stderr.write(f"error: {entry['file']}: {entry['error']}\n")
+    if args.json:
+        print_json(entries)
+    else:
+        for entry in entries:
+            if entry["status"] == "imported":
+                print(f"imported {entry['name']} ({entry['family']}, "
+                      f"{1000 * entry['mass_kg']:.0f} g) from {entry['file']} in "
+                      f"{entry['seconds']:.1f} s")  # fmt: skip
+                for warning in entry.get("warnings", []):
+                    print(f"  warning: {warning}")
+            elif entry["status"] == "skipped":
+                print(f"skipped {entry['name']} (already in the library) from {entry['file']}")
+        counts = {s: sum(e["status"] == s for e in entries) for s in ("imported", "skipped")}
+        print(f"{counts['imported']} imported, {counts['skipped']} skipped, {len(refused)} refused")
+    return 2 if refused else 0
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
@@ -179,12 +235,27 @@ def register(commands: argparse._SubParsersAction) -> None:
     show.set_defaults(run=cmd_show)
 
     add = add_command(
-        verbs, "add", "import your own mesh (OBJ, STL, PLY, GLB/GLTF)",
-        "graspsim objects add scan.glb --name my_mug --family mug --scale 0.001 --up y",
+        verbs, "add", "import your own mesh (OBJ, STL, PLY, GLB/GLTF), or a folder of them",
+        "graspsim objects add scan.glb --name my_mug --family mug --scale 0.001 --up y\n"
+        "  graspsim objects add scans/ 'more/*.stl' --manifest scans.csv --workers 2 --json",
     )  # fmt: skip
-    add.add_argument("mesh")
-    add.add_argument("--name", required=True)
-    add.add_argument("--family", required=True)
+    add.add_argument(
+        "sources", nargs="+", metavar="MESH|DIR|GLOB",
+        help="one mesh with --name, or folders (searched recursively), glob patterns and files",
+    )  # fmt: skip
+    add.add_argument("--name", default=None, help="the object's name (one mesh)")
+    add.add_argument(
+        "--family", default=None,
+        help="its family (a batch: every file's default; else guessed from the name)",
+    )  # fmt: skip
+    add.add_argument(
+        "--manifest", metavar="FILE.csv", default=None,
+        help="a batch's options per file: a header row of file, name, family, scale, up, "
+        "opening, wall, density (any but file may be empty; file relative to the manifest)",
+    )  # fmt: skip
+    add.add_argument(
+        "--workers", type=positive_int, default=1, help="a batch's import processes (default 1)"
+    )
     add.add_argument("--scale", type=positive_float, default=1.0)
     add.add_argument("--up", choices=["x", "y", "z"], default="z")
     add.add_argument("--opening", default="auto", help="auto | top | none | X,Y,Z,R")
