@@ -110,3 +110,22 @@ def test_an_observed_model_needs_a_view_and_verify_needs_the_true_object(trained
     assert main(["label", str(model), "--observation", str(view), "--action", "lift", "--verify",
                  "--object", "coke_can"]) == 2  # fmt: skip
     assert "the view is of 'can_slim'" in error_line(capsys)
+
+
+def test_another_hand_gets_its_own_candidates_on_the_view(trained, capsys):
+    """The model saw TIAGo's hand only: the Franka hand is warned about, and its candidates
+    fit its 80 mm stroke; poses are returned in both frames."""
+    _, _, model, view = trained
+    capsys.readouterr()
+    code = main([
+        "label", str(model), "--observation", str(view), "--action", "lift", "-n", "40",
+        "--top", "3", "--gripper", "panda", "--json",
+    ])  # fmt: skip
+    captured = capsys.readouterr()
+    assert code == 0
+    assert "never saw the 'panda' gripper" in captured.err
+    result = json.loads(captured.out)
+    assert result["gripper"] == "panda" and result["verified"] is None
+    assert 0 < len(result["grasps"]) <= 3 and result["sampled"] == 40
+    assert main(["label", str(model), "--observation", str(view), "--action", "lift",
+                 "--gripper", "panda", "--strict"]) == 2  # fmt: skip
