@@ -37,14 +37,16 @@ def trained(tmp_path_factory):
 
 
 def test_physics_confirms_most_picks_on_a_view_of_an_unseen_object(trained, capsys):
-    _, _, model, view = trained
+    folder, _, model, view = trained
     capsys.readouterr()
     code = main([
         "label", str(model), "--observation", str(view), "--action", "clean", "-n", "100",
         "--top", "6", "--verify", "--object", "can_slim", "--json",
+        "--plot", str(folder / "picks.png"),
     ])  # fmt: skip
     assert code == 0
     result = json.loads(capsys.readouterr().out)
+    assert (folder / "picks.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert result["object"] == "can_slim" and result["gripper"] == "tiago"
     assert result["verified"]["checked"] == 6
     assert result["verified"]["confirmed"] >= 4, result["grasps"]

@@ -187,6 +187,8 @@ def _label_observation(args: argparse.Namespace, perturbation, gripper) -> int:
 
     if args.verify and args.object is None:
         raise InputError("--verify on a view needs --object NAME: the true object physics grasps")
+    if args.plot is not None and not Path(args.plot).parent.is_dir():
+        raise InputError(f"cannot write {args.plot}: no folder {Path(args.plot).parent}")
     if args.object is not None and not args.verify:
         raise InputError("--object with --observation names the true object for --verify: add "
                          "--verify, or leave --object out")  # fmt: skip
@@ -205,6 +207,20 @@ def _label_observation(args: argparse.Namespace, perturbation, gripper) -> int:
             gripper=gripper, verify_record=record, on_verified=on_verified,
             perturbation=perturbation,
         )  # fmt: skip
+    if args.plot:
+        from graspsim.dataset.sheet import draw_view_picks
+        from graspsim.views.observe import load_view
+
+        name = result["object"] or Path(args.observation).name
+        checked = "" if result["verified"] is None else (
+            f"; physics confirms {result['verified']['confirmed']} of "
+            f"{result['verified']['checked']}"
+        )  # fmt: skip
+        result["plot"] = str(draw_view_picks(
+            load_view(args.observation), result["grasps"], gripper, args.plot,
+            f"{name}, {args.action}: the vote's best {len(result['grasps'])} of "
+            f"{result['sampled']} candidates on one view{checked}",
+        ))  # fmt: skip
     if args.json:
         print_json(result)
         return 0
@@ -213,6 +229,8 @@ def _label_observation(args: argparse.Namespace, perturbation, gripper) -> int:
         f"{name} (one view), {args.action}: {result['feasible']} of {result['sampled']} "
         f"candidates feasible", result, "pose_world", "world pose",
     )  # fmt: skip
+    if "plot" in result:
+        print(f"wrote {result['plot']}")
     return 0
 
 
@@ -258,6 +276,8 @@ def cmd_label(args: argparse.Namespace) -> int:
     if args.object is None:
         raise InputError("name the object (--object NAME), or give a view of it (--observation "
                          "view.npz)")  # fmt: skip
+    if args.plot is not None:
+        raise InputError("--plot draws the picks on a view: it needs --observation view.npz")
     model = load_model(Path(args.model))
     record = get_object(args.object)
     check_applicable(model, record, args.action)
@@ -367,6 +387,10 @@ def register(commands: argparse._SubParsersAction) -> None:
     label.add_argument(
         "--perturb-max", type=positive_int, default=PERTURB_MAX, metavar="N",
         help=f"refuse --perturb above N (default {PERTURB_MAX})",
+    )  # fmt: skip
+    label.add_argument(
+        "--plot", metavar="PICKS.png", default=None,
+        help="with --observation: the picks drawn on the view (green/red: physics' verdict)",
     )  # fmt: skip
     add_gripper_argument(label)
     label.add_argument(

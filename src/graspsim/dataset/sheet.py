@@ -336,6 +336,81 @@ def draw_sheet(
     }
 
 
+PICK_COLOUR = "#ff9f1c"  # a pick physics did not check
+
+
+def draw_view_picks(
+    view: dict[str, Any],
+    picks: list[dict[str, Any]],
+    spec: Any,
+    out: str | Path,
+    title: str,
+    dpi: int = DEFAULT_DPI,
+) -> Path:
+    """The picks of ``label --observation`` on the view they were made from: the RGB (the depth
+    where the npz has none) with each pick's gripper outline (:func:`gripper_outline` at its
+    ``width_m``, posed by its ``pose_camera``), and the same zoomed on the object. Green: physics
+    confirmed it, red: physics rejected it (the reason in the legend), orange: not checked."""
+    from graspsim.frames import pose7_to_matrix
+    from graspsim.render import pyplot
+
+    out = Path(out)
+    if out.is_dir() or not out.parent.is_dir():
+        raise InputError(f"cannot write {out}: give a file name in an existing folder")
+    plt = pyplot()
+    depth = np.asarray(view["depth"], dtype=float)
+    height, width = depth.shape
+    image = view.get("rgb")
+    mask = np.asarray(view["mask"], bool) if "mask" in view else None
+    if mask is None and "segmentation" in view:
+        mask = np.asarray(view["segmentation"]) == 1
+    figure, (ax_full, ax_zoom) = plt.subplots(
+        1, 2, figsize=(2 * 4.0, 4.0 * height / width + 0.5), dpi=dpi
+    )
+    for ax in (ax_full, ax_zoom):
+        if image is not None:
+            ax.imshow(np.asarray(image))
+        else:
+            ax.imshow(np.ma.masked_equal(depth, 0.0), cmap="viridis")
+    lines: list[np.ndarray] = []
+    for rank, pick in enumerate(picks, start=1):
+        T = pose7_to_matrix(np.asarray(pick["pose_camera"], dtype=float))
+        pixels = to_pixels(
+            gripper_outline(spec, float(pick.get("width_m", np.nan))), T, view["intrinsics"]
+        )
+        if pixels is None:
+            continue
+        lines += pixels
+        physics = pick.get("physics")
+        colour = (
+            PICK_COLOUR
+            if physics is None
+            else (VALID_COLOUR if physics["valid"] else INVALID_COLOUR)
+        )
+        verdict = "" if physics is None else f" {physics['reason']}"
+        label = f"#{rank} score {pick['score']:.2f}{verdict}"
+        for ax, thickness in ((ax_full, 0.8), (ax_zoom, 1.4)):
+            for j, line in enumerate(pixels):
+                ax.plot(line[:, 0], line[:, 1], color=colour, linewidth=thickness,
+                        label=label if j == 0 else None)  # fmt: skip
+    ax_full.set_xlim(-0.5, width - 0.5)
+    ax_full.set_ylim(height - 0.5, -0.5)
+    if mask is not None and mask.any():
+        u0, u1, v0, v1 = _zoom_box(mask, lines, (width, height))
+        ax_zoom.set_xlim(u0, u1)
+        ax_zoom.set_ylim(v1, v0)
+    if lines:
+        ax_zoom.legend(fontsize=5.5, loc="lower left", framealpha=0.6, handlelength=1.2)
+    for ax in (ax_full, ax_zoom):
+        ax.set_xticks([])
+        ax.set_yticks([])
+    figure.suptitle(title, fontsize=9)
+    figure.tight_layout()
+    _save_png(figure, out, dpi)
+    plt.close(figure)
+    return out
+
+
 def _save_png(figure: Any, out: Path, dpi: int) -> None:
     temporary = None
     try:

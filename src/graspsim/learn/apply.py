@@ -180,6 +180,7 @@ def rank_observed_grasps(
         {
             "pose_world": _rounded(matrix_to_pose7(grasps.T_world_grasp[i])),
             "pose_camera": _rounded(matrix_to_pose7(T_camera_world @ grasps.T_world_grasp[i])),
+            "width_m": round(float(grasps.widths_m[i]), 5),
             **_scored(score, votes, i),
         }
         for i in ranked
