@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.ndimage import binary_erosion
+from scipy.ndimage import minimum_filter
 
 from graspsim.errors import InputError
 from graspsim.views.cloud import back_project, estimate_normals, voxel_downsample
@@ -42,8 +42,12 @@ OBSTACLE_RADIUS_M = 0.5  # what else is seen this close to the object can block 
 ABOVE_TABLE_M = 0.01  # seen points this far above the table plane are not the table
 MIN_POINTS = 30  # fewer object points than this is no view of an object
 # A mask's rim pixels may carry the background's depth (a sensor's edges are shifted or mixed
-# against the mask): dropped, and then any point with few neighbours (a flying pixel).
-EDGE_PIXELS = 2
+# against the mask): a pixel further than EDGE_DEPTH_M behind the nearest object depth within
+# EDGE_WINDOW pixels is dropped, and then any point with few neighbours (a flying pixel).
+# Not an erosion of the mask: that would drop the silhouette, where a slim can's only
+# opposing contacts are.
+EDGE_WINDOW = 5
+EDGE_DEPTH_M = 0.02
 NEIGHBOUR_RADIUS_M = 0.01
 MIN_NEIGHBOURS = 6
 # The lowest visible point of an object at rest lies this close above the table at most (a
@@ -141,10 +145,8 @@ class Observation:
             raise InputError(f"{source}: the depth is zero or NaN everywhere: nothing was seen")
         if not mask.any():
             raise InputError(f"{source}: the object mask is empty")
-        inner = (
-            binary_erosion(mask, iterations=EDGE_PIXELS) if mask.sum() > 4 * MIN_POINTS else mask
-        )
-        camera_points, _ = back_project(np.where(seen, depth, 0.0), K, inner)
+        clean = np.where(seen, depth, 0.0)
+        camera_points, _ = back_project(clean, K, _on_the_object(clean, mask & seen))
         if len(camera_points) < MIN_POINTS:
             raise InputError(
                 f"{source}: {len(camera_points)} object pixels have a depth (at least "
@@ -272,6 +274,13 @@ def _check_table_below(points: np.ndarray, table: float, T: np.ndarray, source: 
             f"{source}: no table below the object: its lowest visible point is {gap * 1000:.0f} mm "
             f"above table_height_m = {table:.3f} (an object at rest stands on the table)"
         )
+
+
+def _on_the_object(depth: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """The mask's pixels whose depth lies within ``EDGE_DEPTH_M`` of the nearest object depth
+    around them (``EDGE_WINDOW`` pixels): the background's depth on the object's rim is not."""
+    nearest = minimum_filter(np.where(mask, depth, np.inf), size=EDGE_WINDOW, mode="nearest")
+    return mask & (depth <= nearest + EDGE_DEPTH_M)
 
 
 def _without_strays(points: np.ndarray) -> np.ndarray:
