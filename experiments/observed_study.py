@@ -53,8 +53,16 @@ def generate_command(args: argparse.Namespace) -> list[str]:
         "graspsim", "generate", "--objects", "all", "--grasps-per-object", str(args.grasps),
         "--sampler", "mixed", "--uniform-share", "0.25", "--actions", "all", "--seed", "0",
         "--views", "4", "--depth-noise", "default", "--workers", str(args.workers),
-        "-o", str(args.data),
+        "-o", shown_path(args.data),
     ]  # fmt: skip
+
+
+def shown_path(path: Path) -> str:
+    """``path`` relative to the repository where it lies inside it (the doc's commands)."""
+    try:
+        return str(path.resolve().relative_to(ROOT))
+    except ValueError:
+        return str(path)
 
 
 def evaluate_object(job: dict) -> dict:
@@ -151,6 +159,68 @@ def detail_table(results: list[dict]) -> list[str]:
     return lines
 
 
+TARGETS = (("lift", 0.8), ("clean", 0.8), ("push", 0.8), ("pull", 0.8), ("pour", 0.6))
+
+
+def targets_table(results: list[dict], held: list[str], median_s: float) -> list[str]:
+    """The issue's targets against the noisy head view's picks on the held-out objects."""
+    first = CONDITIONS[0][0]
+    lines = ["| target | measured | verdict |", "|---|---:|---|"]
+    for action, share in TARGETS:
+        cells = [
+            r["conditions"].get(first, {}).get(action, {}) for r in results if r["object"] in held
+        ]
+        confirmed, checked = _share(cells)
+        verdict = "met" if checked and confirmed / checked >= share else "missed"
+        lines.append(
+            f"| `{action}`: >= {share:.0%} of the top-10 picks confirmed (held-out objects, one "
+            f"noisy head view) | {_pct(confirmed, checked)} | {verdict} |"
+        )
+    verdict = "met" if median_s < 1.0 else "missed"
+    lines.append(
+        f"| `label --observation` < 1 s for 200 candidates (median of the views) | "
+        f"{median_s:.2f} s | {verdict} |"
+    )
+    return lines
+
+
+def without_candidates(results: list[dict]) -> list[str]:
+    """``object (input)`` for every view on which no candidate was found."""
+    return [
+        f"{r['object']} ({label})"
+        for r in results
+        for label, condition in r["conditions"].items()
+        if "error" in condition
+    ]
+
+
+def evaluate(ds, held: list[str], real: list[str], workers: int) -> dict:
+    """Train both models with ``held`` out, and run every object's conditions on a pool."""
+    from graspsim.learn.table import LabelledTable
+    from graspsim.learn.train import train
+
+    began = time.time()
+    print("computing the observed rows of every view", file=sys.stderr)
+    observed_table = LabelledTable.from_dataset_views(ds)
+    geometric_table = LabelledTable.from_dataset(ds)
+    print("training (observed, geometric), object split", file=sys.stderr)
+    observed, observed_report = train(observed_table, "observed", "object", 0, test_groups=held)
+    geometric, geometric_report = train(geometric_table, "geometric", "object", 0, test_groups=held)
+    jobs = [{"object": name, "observed": observed, "geometric": geometric} for name in held + real]
+    results = []
+    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+        for result in pool.map(evaluate_object, jobs):
+            print(f"done {result['object']}", file=sys.stderr)
+            results.append(result)
+    rows = observed_table.rows
+    return {
+        "results": results,
+        "reports": {"observed": observed_report, "geometric": geometric_report},
+        "rows": {"rows": len(rows), "grasps": int(rows["grasp"].nunique())},
+        "minutes": (time.time() - began) / 60,
+    }
+
+
 def rejections(results: list[dict], label: str) -> str:
     counts: Counter = Counter()
     for r in results:
@@ -170,8 +240,11 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--doc", type=Path, default=ROOT / "docs" / "study.md")
     parser.add_argument("--json", type=Path, default=None, help="also write the raw results")
+    parser.add_argument(
+        "--from-json", type=Path, default=None,
+        help="rewrite the section from an earlier run's --json (no training, no physics)",
+    )  # fmt: skip
     args = parser.parse_args()
-    began = time.time()
     command = generate_command(args)
     if not args.data.exists():
         args.data.parent.mkdir(parents=True, exist_ok=True)
@@ -179,29 +252,17 @@ def main() -> None:
 
     from graspsim import dataset
     from graspsim.bench import cpu_model
-    from graspsim.learn.table import LabelledTable
-    from graspsim.learn.train import train
 
     ds = dataset.open(args.data)
     held = [name.strip() for name in args.hold_out.split(",") if name.strip()]
     real = [name.strip() for name in args.real.split(",") if name.strip()]
-    print("computing the observed rows of every view", file=sys.stderr)
-    observed_table = LabelledTable.from_dataset_views(ds)
-    geometric_table = LabelledTable.from_dataset(ds)
-    print("training (observed, geometric), object split", file=sys.stderr)
-    observed, observed_report = train(observed_table, "observed", "object", 0, test_groups=held)
-    geometric, geometric_report = train(geometric_table, "geometric", "object", 0, test_groups=held)
-
-    jobs = [{"object": name, "observed": observed, "geometric": geometric} for name in held + real]
-    results = []
-    with ProcessPoolExecutor(args.workers, mp_context=get_context("spawn")) as pool:
-        for result in pool.map(evaluate_object, jobs):
-            print(f"done {result['object']}", file=sys.stderr)
-            results.append(result)
-    if args.json:
-        args.json.write_text(json.dumps(results, indent=1))
-
-    rows = observed_table.rows
+    if args.from_json is not None:
+        raw = json.loads(args.from_json.read_text())
+    else:
+        raw = evaluate(ds, held, real, args.workers)
+        if args.json:
+            args.json.write_text(json.dumps(raw, indent=1))
+    results, reports = raw["results"], raw["reports"]
     timings = sorted(t for r in results for t in r["timing"].values() if t is not None)
     median = timings[len(timings) // 2] if timings else float("nan")
     lines = [
@@ -216,8 +277,8 @@ def main() -> None:
         "(`graspsim label MODEL --observation view.npz --action A --verify --object NAME`).",
         "",
         f"Written {datetime.now(UTC):%Y-%m-%d %H:%M} UTC by `python experiments/"
-        f"observed_study.py --data {args.data.name} --workers {args.workers}` in "
-        f"{(time.time() - began) / 60:.1f} min on {os.cpu_count()} cores ({cpu_model()}).",
+        f"observed_study.py --data {shown_path(args.data)} --workers {args.workers}`; training "
+        f"and physics took {raw['minutes']:.1f} min on {os.cpu_count()} cores ({cpu_model()}).",
         "",
         "The dataset (seed 0; sha256 `" + ds.sha256 + "`):",
         "",
@@ -225,25 +286,24 @@ def main() -> None:
         " ".join(command),
         "```",
         "",
-        f"Observed rows: {len(rows)} ((grasp, view, action) of {rows['grasp'].nunique()} grasps "
-        f"whose view shows something between the pads, of {len(ds)}). Held out (object split, "
-        f"`--hold-out`): {', '.join(held)}; real meshes never in the data: {', '.join(real)}.",
+        f"Observed rows: {raw['rows']['rows']} ((grasp, view, action) of {raw['rows']['grasps']} "
+        f"grasps whose view shows something between the pads, of {len(ds)}). Held out (object "
+        f"split, `--hold-out`): {', '.join(held)}; real meshes never in the data: "
+        f"{', '.join(real)} (`graspsim objects add tests/data/meshes/robosuite_can.stl --name "
+        "real_robosuite_can --family can`, and `metaworld_mug.stl` as `real_metaworld_mug`, a "
+        "mug).",
         "",
         "The vote on the held-out objects' rows (balanced accuracy, %):",
         "",
         "| features | " + " | ".join(ACTIONS) + " | all |",
         "|---|" + "---:|" * (len(ACTIONS) + 1),
     ]
-    for name, report in (
-        ("observed (a view)", observed_report),
-        ("geometric (the mesh)", geometric_report),
-    ):
-        per = report["vote"].get("per_action", {})
+    for name, key in (("observed (a view)", "observed"), ("geometric (the mesh)", "geometric")):
+        vote = reports[key]["vote"]
+        per = vote.get("per_action", {})
         cells = [f"{100 * per[a]['balanced_accuracy']:.1f}" if a in per else "–" for a in ACTIONS]
         lines.append(
-            f"| {name} | "
-            + " | ".join(cells)
-            + f" | {100 * report['vote']['balanced_accuracy']:.1f} |"
+            f"| {name} | " + " | ".join(cells) + f" | {100 * vote['balanced_accuracy']:.1f} |"
         )
     lines += [
         "",
@@ -268,6 +328,19 @@ def main() -> None:
         f"`rank_observed_grasps` (200 candidates sampled on the view, their features, the vote; no "
         f"physics) took a median {median:.2f} s over the {len(timings)} views (from "
         f"{timings[0]:.2f} to {timings[-1]:.2f} s), in workers sharing the 2 cores.",
+        "",
+        "### Targets",
+        "",
+        *targets_table(results, held, median),
+        "",
+        "Views that gave no candidate at all: "
+        + (", ".join(without_candidates(results)) or "none")
+        + ". A pot's or a bowl's grasps pinch its 3 to 5 mm wall or a handle; one view shows a "
+        "wall's outer face or its inner one, rarely both, and where it shows both (at the "
+        "silhouette) the 3 mm cloud and the normals of 16 nearest points blur the two faces into "
+        "one surface: no two visible contacts face each other within the friction cone, and such "
+        "a view is refused (`error: no candidate grasp was found on the view`) rather than given "
+        "grasps it does not support.",
     ]
     write_section(args.doc, HEADING, "\n".join(lines) + "\n")
     print(f"wrote {args.doc}", file=sys.stderr)
