@@ -89,6 +89,8 @@ class Observation:
         (where a solid could be that the view does not show)."""
         depth_limit_m = self.horizontal_extent_m
         points = np.asarray(points_world, dtype=float).reshape(-1, 3)
+        if self.depth_m is None or self.mask is None:  # built without its image: nothing hidden
+            return np.zeros(len(points), dtype=bool)
         camera = (points - self.T_world_camera[:3, 3]) @ self.T_world_camera[:3, :3]
         z = camera[:, 2]
         ahead = z > 1e-6
