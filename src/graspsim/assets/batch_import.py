@@ -22,6 +22,7 @@ import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from functools import cache
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
@@ -29,7 +30,7 @@ from typing import Any
 from graspsim import paths
 from graspsim.assets import families
 from graspsim.assets.mesh_import import ImportRequest, add_user_object
-from graspsim.assets.objects import ObjectRecord, builtin_dir, list_objects
+from graspsim.assets.objects import ObjectRecord, list_objects
 from graspsim.errors import GraspsimError, InputError
 
 MESH_SUFFIXES = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf")
@@ -184,13 +185,10 @@ def plan_batch(
 
 def already_imported(request: ImportRequest) -> bool:
     """Whether the library holds a user object of that name (and no overwrite was asked)."""
-    if request.overwrite:
-        return False
-    return (paths.user_objects_dir() / request.name).exists() and not (
-        builtin_dir() / request.name
-    ).exists()
+    return not request.overwrite and (paths.user_objects_dir() / request.name).exists()
 
 
+@cache  # the built-ins do not change while a batch runs
 def family_mass_range(family: str) -> tuple[float, float] | None:
     """The lightest and heaviest built-in object of ``family`` (kg), None for none."""
     masses = [r.mass_kg for r in list_objects() if r.family == family and r.source == "builtin"]

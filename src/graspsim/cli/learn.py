@@ -176,12 +176,24 @@ def _label_perturbation(args: argparse.Namespace):
     return perturbation_config(args.perturb, args.perturb_seed, args.perturb_max).perturbation
 
 
+def _check_hand(model, gripper, strict: bool) -> None:
+    """Warn of a hand the model never saw (refuse it with ``--strict``)."""
+    from graspsim.errors import InputError
+    from graspsim.learn.apply import unseen_hand
+    from graspsim.learn.features import HandFigures
+
+    unseen = unseen_hand(model, HandFigures.of_spec(gripper))
+    if unseen is not None:
+        if strict:
+            raise InputError(f"{unseen} (--strict)")
+        sys.stderr.write(f"warning: {unseen}\n")
+
+
 def _label_observation(args: argparse.Namespace, perturbation, gripper) -> int:
     """``label --observation``: grasps of an object known only by one depth view."""
     from graspsim.assets.objects import get_object
     from graspsim.errors import InputError
-    from graspsim.learn.apply import rank_observed_grasps, unseen_hand
-    from graspsim.learn.features import HandFigures
+    from graspsim.learn.apply import rank_observed_grasps
     from graspsim.learn.persist import load_model
     from graspsim.views.observation import load_observation
 
@@ -195,11 +207,7 @@ def _label_observation(args: argparse.Namespace, perturbation, gripper) -> int:
     observation = load_observation(args.observation)
     record = get_object(args.object) if args.object is not None else None
     model = load_model(Path(args.model))
-    unseen = unseen_hand(model, HandFigures.of_spec(gripper))
-    if unseen is not None:
-        if args.strict:
-            raise InputError(f"{unseen} (--strict)")
-        sys.stderr.write(f"warning: {unseen}\n")
+    _check_hand(model, gripper, args.strict)
     with stderr_console().status(f"sampling and classifying {args.n} grasps on the view") as status:
         on_verified = lambda i: status.update(f"physics on grasp {i} of {args.top}")  # noqa: E731
         result = rank_observed_grasps(
@@ -263,8 +271,7 @@ def _print_ranking(header: str, result: dict, pose_key: str, pose_label: str) ->
 def cmd_label(args: argparse.Namespace) -> int:
     from graspsim.assets.objects import get_object
     from graspsim.errors import InputError
-    from graspsim.learn.apply import check_applicable, rank_grasps, unseen_hand
-    from graspsim.learn.features import HandFigures
+    from graspsim.learn.apply import check_applicable, rank_grasps
     from graspsim.learn.persist import load_model
     from graspsim.sim.actions import check_action
 
@@ -281,11 +288,7 @@ def cmd_label(args: argparse.Namespace) -> int:
     model = load_model(Path(args.model))
     record = get_object(args.object)
     check_applicable(model, record, args.action)
-    unseen = unseen_hand(model, HandFigures.of_spec(gripper))
-    if unseen is not None:
-        if args.strict:
-            raise InputError(f"{unseen} (--strict)")
-        sys.stderr.write(f"warning: {unseen}\n")
+    _check_hand(model, gripper, args.strict)
     console = stderr_console()
     with console.status(f"sampling and classifying {args.n} grasps of {record.name}") as status:
         on_verified = lambda i: status.update(f"physics on grasp {i} of {args.top}")  # noqa: E731

@@ -95,16 +95,10 @@ OBSERVED_COLUMNS = (*SCALAR_COLUMNS, *GRID_COLUMNS, "grid_points", *OBSERVED_HAN
 def visible_extents(observation: Observation) -> tuple[float, float, float, np.ndarray]:
     """``(height, major, minor, centre_xy)`` of the visible points: the top above the table,
     the horizontal extents along the principal axes, the centre of those extents."""
-    points = observation.points_world
-    xy = points[:, :2]
-    mean = xy.mean(axis=0)
-    _, _, axes = np.linalg.svd(xy - mean, full_matrices=False)
-    along = (xy - mean) @ axes.T
-    low, high = along.min(axis=0), along.max(axis=0)
-    centre = mean + ((low + high) / 2) @ axes
-    top = float(points[:, 2].max() - observation.table_height_m)
-    spans = sorted((float(high[0] - low[0]), float(high[1] - low[1])), reverse=True)
-    return top, spans[0], spans[1], centre
+    spans, centre = observation.horizontal_extents
+    top = float(observation.points_world[:, 2].max() - observation.table_height_m)
+    major, minor = sorted((float(spans[0]), float(spans[1])), reverse=True)
+    return top, major, minor, centre
 
 
 def observed_columns(

@@ -99,8 +99,8 @@ class LabelledTable:
         """Rows of the ``observed`` features (:mod:`graspsim.learn.observed`): one per (grasp,
         view, action) of a dataset with views whose view shows something between the grasp's
         pads, with the view's index (``view``) and camera (``camera``: head or shell)."""
+        from graspsim.frames import pose7_to_matrix
         from graspsim.learn.observed import MIN_CLOSING_POINTS, observed_columns
-        from graspsim.views.cloud import grasps_in_camera
         from graspsim.views.observation import Observation
 
         if target not in TARGETS:
@@ -125,8 +125,9 @@ class LabelledTable:
                     where = np.flatnonzero((object_index == index) & (gripper_index == h))
                     if where.size == 0:
                         continue
-                    # grasps_in_camera with the identity camera: the grasps in the world.
-                    T_world_grasp = grasps_in_camera(poses[where], T_world_object, np.eye(4))
+                    T_world_grasp = T_world_object @ np.array(
+                        [pose7_to_matrix(pose) for pose in poses[where]]
+                    )
                     grasps = observed_columns(observation, T_world_grasp, hand)
                     seen = (grasps["closing_points"] >= MIN_CLOSING_POINTS).to_numpy()
                     grasps = grasps[seen].reset_index(drop=True)

@@ -19,10 +19,13 @@ normal ``n1``:
 3. a candidate is kept when the open hand (:mod:`graspsim.assets.grippers.volume`), at the pose
    and along the last ``approach_distance_m`` of its approach, holds fewer than
    ``MAX_POINTS_IN_HAND`` of the visible points (the object's, and anything else seen above
-   the table: one stray noisy point does not veto a grasp) and stays above the table plane.
+   the table: one stray noisy point does not veto a grasp), stays above the table plane, and
+   its fingers hold fewer than that of points in the space hidden behind the object's visible
+   surface (:meth:`~graspsim.views.observation.Observation.occluded`: a convex object is no
+   deeper than it is wide), so a front-to-back pinch of a can, whose far finger would start
+   inside it, is not offered.
 
-What the view does not show (the far side of a can) cannot veto a grasp: physics decides, and F
-learns from such rows. Seeded: ``default_rng([seed, STREAM])``; the same view and seed give the
+Seeded: ``default_rng([seed, STREAM])``; the same view and seed give the
 same candidates.
 """
 

@@ -32,6 +32,7 @@ import numpy as np
 from scipy.ndimage import minimum_filter
 
 from graspsim.errors import InputError
+from graspsim.views.cameras import project
 from graspsim.views.cloud import back_project, estimate_normals, voxel_downsample
 from graspsim.views.render import SEGMENT_IDS
 
@@ -76,12 +77,21 @@ class Observation:
     mask: np.ndarray | None = None  # (H, W) the object's pixels with a depth
 
     @cached_property
+    def horizontal_extents(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(spans, centre_xy)``: the visible points' horizontal spans along their principal
+        axes (the first of the larger variance) and the centre of those spans."""
+        xy = self.points_world[:, :2]
+        mean = xy.mean(axis=0)
+        _, _, axes = np.linalg.svd(xy - mean, full_matrices=False)
+        along = (xy - mean) @ axes.T
+        low, high = along.min(axis=0), along.max(axis=0)
+        return high - low, mean + ((low + high) / 2) @ axes
+
+    @property
     def horizontal_extent_m(self) -> float:
-        """The object's widest visible horizontal span (the hidden side is no deeper than a
-        convex object is wide)."""
-        xy = self.points_world[:, :2] - self.points_world[:, :2].mean(axis=0)
-        _, singular, axes = np.linalg.svd(xy, full_matrices=False)
-        return float(np.ptp(xy @ axes[0]))
+        """The object's visible span along its principal horizontal axis (the hidden side is no
+        deeper than a convex object is wide)."""
+        return float(self.horizontal_extents[0][0])
 
     def occluded(self, points_world: np.ndarray) -> np.ndarray:
         """(n,) True where a point hides behind the object's visible surface: it projects onto
@@ -94,9 +104,9 @@ class Observation:
         camera = (points - self.T_world_camera[:3, 3]) @ self.T_world_camera[:3, :3]
         z = camera[:, 2]
         ahead = z > 1e-6
-        safe = np.where(ahead, z, 1.0)
-        u = np.rint(self.intrinsics[0, 0] * camera[:, 0] / safe + self.intrinsics[0, 2])
-        v = np.rint(self.intrinsics[1, 1] * camera[:, 1] / safe + self.intrinsics[1, 2])
+        pixels = np.full((len(points), 2), -1.0)
+        pixels[ahead] = np.rint(project(camera[ahead], self.intrinsics))
+        u, v = pixels[:, 0], pixels[:, 1]
         width, height = self.image_size
         inside = ahead & (u >= 0) & (u < width) & (v >= 0) & (v < height)
         rows, cols = v[inside].astype(int), u[inside].astype(int)
@@ -106,7 +116,7 @@ class Observation:
         result[inside] = self.mask[rows, cols] & (behind > 0.005) & (behind < depth_limit_m)
         return result
 
-    @property
+    @cached_property  # read for every candidate a sampler checks
     def obstacle_points_world(self) -> np.ndarray:
         """Every point a hand must not enter: the object's and the others' (M, 3)."""
         if self.others_world is None or len(self.others_world) == 0:
