@@ -8,7 +8,7 @@ five actions (default fidelity), and writes to ``docs/labels.md`` a table of val
 per object and action, the reasons behind the invalid labels, and the run time. The table is
 read against what a person expects (``EXPECTATIONS``): every family a parallel gripper can
 hold has valid grasps for clean, push and pull; every cup, mug, glass, jug, bottle and can has
-valid pour grasps; plates never pour. The document explains every miss (``EXPLAINED``).
+valid pour grasps; plates serve and never pour. The document explains every miss (``EXPLAINED``).
 
 ``--perturb K`` labels each grasp also in up to K perturbed worlds (adaptive, as ``generate
 --perturb``) and writes the section "Census under perturbation" instead: per object and action
@@ -40,7 +40,9 @@ from graspsim.assets.grippers import DEFAULT_GRIPPER, checked_gripper_names, get
 from graspsim.assets.objects import get_object
 from graspsim.config import DEFAULT
 from graspsim.sampling import sample_grasps
+from graspsim.sampling.staging import auto_staged
 from graspsim.scene.hand_world import TrialWorld
+from graspsim.scene.staging import staging_record
 from graspsim.sim.actions import LABELS as ACTIONS
 from graspsim.sim.label import label_in_world
 from graspsim.sim.perturb import robust_labels
@@ -55,13 +57,6 @@ RATE_BINS = ("rate 0", "(0, 0.5)", "[0.5, 0.8)", "[0.8, 1)", "rate 1")
 POURING_FAMILIES = {"cup", "mug", "glass", "jug", "bottle", "can"}
 
 # Why a family misses an expectation: what physics showed when the grasps were watched.
-_PLATE = (
-    "no grasp exists to label: a plate lies flat, 20 to 25 mm tall, and the sampler finds no "
-    "candidate whose open gripper (110 mm pads, fingers 50 mm wide) clears both the plate and "
-    "the table at the grasp and along the last 10 cm of the approach (`graspsim grasps sample "
-    "plate_dinner -n 4` finds none). A person slides a plate to the table's edge first; the "
-    "floating gripper has no such move, so a plate can be neither thrown away nor slid here."
-)
 EXPLAINED: dict[tuple[str, str], str] = {
     ("jug", "pour"): (
         "a jug's body (100 and 124 mm) is wider than the 85 mm the pads close around, so its "
@@ -72,11 +67,24 @@ EXPLAINED: dict[tuple[str, str], str] = {
         "rare among antipodal grasps: 2 of 100 for jug_milk (`python "
         "experiments/label_census.py --objects jug_milk --grasps 100`)."
     ),
-    ("plate", "clean"): _PLATE,
-    ("plate", "push"): _PLATE,
-    ("plate", "pull"): _PLATE,
 }
 
+
+# The plates, staged at the table's edge: how their rows read (watched: graspsim replay of the
+# census's grasps, and the medians of a 16-grasp run of each).
+PLATE_READING = (
+    "- **plate** rows are those of a plate pinched at its rim where it overhangs the table's "
+    "edge (`--staging auto`). The 325 g side plate turns about 6 degrees in the pads as it is "
+    "lifted (median slip 12 mm at its centre, 10 cm away: the strict lift's `slipped`, as a bowl "
+    "held at its rim) and is carried: clean 0.75. The 657 g dinner plate, its weight 13.5 cm "
+    "from the pinch (0.87 N m against TIAGo's two 16 N pads), turns about 22 degrees and mostly "
+    "slides out on the way (`dropped`). A serve sets the plate down 30 cm on, on the table, with "
+    "a finger under its rim: it lands on that finger and the opening hand drags it or it ends "
+    "off the spot. A push carries that finger into the table's edge (`collision`). A pull "
+    "draws the plate towards the robot, off the edge: the side plate's foot leaves the table "
+    "(`lifted_off`: no point of it rests on the top), the dinner plate's wider foot still rests "
+    "on it after 15 cm. None pours (no mouth)."
+)
 
 # Per hand: why its census reads as it does, where a person would ask (written once the census
 # was read; see the section's text).
@@ -127,7 +135,9 @@ def census_object(job: tuple[str, int, int, int, str]) -> dict:
     name, count, seed, perturb, hand = job
     record = get_object(name)
     gripper = get_gripper(hand)
-    world = TrialWorld.build(record, DEFAULT, gripper=gripper)
+    # Where generate stands it: a plate, which the centre gives no grasp, at the table's edge.
+    config = auto_staged(record, gripper)
+    world = TrialWorld.build(record, config, gripper=gripper)
     grasps = sample_grasps(record, count, seed=seed, gripper=gripper, world=world)
     perturbation = dataclasses.replace(DEFAULT.perturbation, trials=perturb, seed=seed)
     start = time.process_time()
@@ -150,6 +160,7 @@ def census_object(job: tuple[str, int, int, int, str]) -> dict:
         "gripper": hand,
         "family": record.family,
         "grasps": len(grasps),
+        "staging": staging_record(record, config.staging),
         "reasons": {a: dict(c) for a, c in reasons.items()},
         "rates": dict(rates),
         "robust_valid": dict(robust_valid),
@@ -189,7 +200,15 @@ def render_robust(rows: list[dict], args: argparse.Namespace, wall_s: float) -> 
             cells.append(f"{nominal:.2f} / {robust:.2f}")
             for rate in row["rates"].get(action, []):
                 spread[action][_bin(rate)] += 1
-        lines.append(f"| {row['name']} | {row['family']} | {row['grasps']} | " + " | ".join(cells))
+        staged = row.get("staging") or {}
+        where = (
+            f" (edge, {1000 * staged['overhang_m']:.0f} mm over)"
+            if staged.get("spot") == "edge"
+            else ""
+        )
+        lines.append(
+            f"| {row['name']}{where} | {row['family']} | {row['grasps']} | " + " | ".join(cells)
+        )
     labels = list(RATE_BINS)
     lines += [
         "",
@@ -224,6 +243,8 @@ def expectations(family: str, action: str) -> bool | None:
     """True: a person expects valid grasps; False: expects none; None: no expectation."""
     if action in ("clean", "push", "pull"):
         return True
+    if action == "serve" and family == "plate":  # set down elsewhere: what a plate is for
+        return True
     if action == "pour":
         if family == "plate":
             return False
@@ -240,7 +261,10 @@ def render(rows: list[dict], args: argparse.Namespace, wall_s: float) -> str:
         f"--seed {args.seed}`: {args.grasps} antipodal grasps of each of the "
         f"{len(rows)} built-in objects, labelled for lift and the five actions at the default "
         f"(`{DEFAULT.fidelity}`) fidelity: {_cost(rows, wall_s)} on the 2-core development "
-        "machine. A cell is the share of grasps valid for that action.",
+        "machine. A cell is the share of grasps valid for that action. Each object stands where "
+        "`generate` stands it (`--staging auto`): at the table's centre, or, where the centre "
+        "allows no collision-free grasp (the plates), at its near edge, overhanging it "
+        "(`graspsim.scene.staging`).",
         "",
         "| object | family | grasps | " + " | ".join(ACTIONS) + " |",
         "|---|---|---|" + "---|" * len(ACTIONS),
@@ -254,7 +278,15 @@ def render(rows: list[dict], args: argparse.Namespace, wall_s: float) -> str:
             valid = counts.get("ok", 0)
             by_family[row["family"]][action] += valid
             cells.append(f"{valid / row['grasps']:.2f}" if row["grasps"] else "–")
-        lines.append(f"| {row['name']} | {row['family']} | {row['grasps']} | " + " | ".join(cells))
+        staged = row.get("staging") or {}
+        where = (
+            f" (edge, {1000 * staged['overhang_m']:.0f} mm over)"
+            if staged.get("spot") == "edge"
+            else ""
+        )
+        lines.append(
+            f"| {row['name']}{where} | {row['family']} | {row['grasps']} | " + " | ".join(cells)
+        )
     lines += ["", "Why the others are invalid (reason: count):", ""]
     for row in rows:
         summary = _reasons(row) if row["grasps"] else "no grasp sampled (below)"
@@ -272,9 +304,12 @@ def render(rows: list[dict], args: argparse.Namespace, wall_s: float) -> str:
     if not misses:
         lines.append(
             "Every expectation holds: each family has valid grasps for clean, push and pull; "
-            "every cup, mug, glass, jug, bottle and can has valid pour grasps; no plate pours."
+            "every cup, mug, glass, jug, bottle and can has valid pour grasps; plates have valid "
+            "serve grasps and none pours."
         )
-    # One line per family and explanation: a plate misses three actions for one reason.
+    if "plate" in by_family:
+        lines.append(PLATE_READING)
+    # One line per family and explanation (a family may miss several actions for one reason).
     grouped: dict[tuple[str, bool, str], list[str]] = defaultdict(list)
     for family, action, expected in misses:
         why = EXPLAINED.get((family, action), "not yet explained: watch a video of it")
@@ -382,6 +417,12 @@ def _cost(rows: list[dict], wall_s: float) -> str:
     cpu_min = sum(r["seconds"] for r in rows) / 60
     if wall_s < 5.0:  # nothing labelled now: every row came from --rows
         return f"{cpu_min:.0f} CPU-minutes of labelling (the rows of an earlier run, `--rows`)"
+    fresh = sum(bool(r.get("fresh")) for r in rows)
+    if fresh < len(rows):  # resumed: some rows came from --rows
+        return (
+            f"{cpu_min:.0f} CPU-minutes of labelling ({fresh} of the {len(rows)} rows labelled "
+            f"in this run, in {wall_s / 60:.1f} min of wall time; the others from `--rows`)"
+        )
     return f"{cpu_min:.0f} CPU-minutes of labelling (this run's wall time {wall_s / 60:.1f} min)"
 
 
@@ -432,7 +473,7 @@ def main() -> None:
     rows = [r for r in done if r["name"] in names and r["gripper"] in hands]
     with ProcessPoolExecutor(args.workers, mp_context=context) as pool:
         for row in pool.map(census_object, jobs):
-            rows.append(row)
+            rows.append({**row, "fresh": True})
             if args.rows is not None:
                 done.append(row)
                 args.rows.write_text(json.dumps(done))

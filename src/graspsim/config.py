@@ -265,6 +265,36 @@ class PerturbationConfig:
             )
 
 
+STAGING_SPOTS = ("centre", "edge", "auto")
+
+
+@dataclass(frozen=True)
+class StagingConfig:
+    """Where the object stands on the table when a trial starts (:mod:`graspsim.scene.staging`).
+
+    ``centre``: the table's centre. ``edge``: at the table's near edge (the robot's side, -x),
+    its -x extreme ``overhang_m`` beyond the edge, as a person slides a plate to the edge to
+    pinch its rim where it overhangs. ``auto``: the edge for an object whose centre allows no
+    collision-free grasp (``probe_candidates`` sampled candidates, none clear), else the centre;
+    it is resolved once per object (:func:`graspsim.sampling.staging.resolve_staging`) before a
+    world is built, and the dataset records what it resolved to.
+    """
+
+    spot: str = "centre"
+    overhang_m: float = 0.06
+    probe_candidates: int = 256
+
+    def __post_init__(self) -> None:
+        if self.spot not in STAGING_SPOTS:
+            raise InputError(
+                f"unknown staging {self.spot!r} (choose from {', '.join(STAGING_SPOTS)})"
+            )
+        if not 0.0 < self.overhang_m < 1.0:  # NaN fails too
+            raise InputError(f"the overhang must be in (0, 1) m, got {self.overhang_m}")
+        if self.probe_candidates < 1:
+            raise InputError(f"staging.probe_candidates must be >= 1, got {self.probe_candidates}")
+
+
 FIDELITIES = ("fast", "reference")
 
 
@@ -283,6 +313,7 @@ class Config:
     lift: LiftCriteria = field(default_factory=LiftCriteria)
     actions: ActionConfig = field(default_factory=ActionConfig)
     perturbation: PerturbationConfig = field(default_factory=PerturbationConfig)
+    staging: StagingConfig = field(default_factory=StagingConfig)
 
     def __post_init__(self) -> None:
         if self.fidelity not in FIDELITIES:

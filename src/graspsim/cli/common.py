@@ -74,6 +74,33 @@ positive_int = checked(int, lambda v: v >= 1, "at least 1")
 finite_float = checked(float, math.isfinite, "finite")
 
 
+def add_staging_arguments(parser: argparse._ActionsContainer) -> None:
+    """``--staging auto|centre|edge`` and ``--overhang M`` (graspsim.config.StagingConfig)."""
+    parser.add_argument(
+        "--staging", choices=["auto", "centre", "edge"], default=None,
+        help="where the object stands: auto (default; the table's edge for an object whose "
+        "centre allows no collision-free grasp, a plate), centre, or edge",
+    )  # fmt: skip
+    parser.add_argument(
+        "--overhang", type=positive_float, default=None, metavar="M",
+        help="at the edge: how far the object reaches beyond it, metres (default 0.06)",
+    )  # fmt: skip
+
+
+def staging_config(args: argparse.Namespace, config: Any = None) -> Any:
+    """``config`` (default: graspsim's) with the staging of ``--staging`` and ``--overhang``
+    (``auto`` unless given: resolve it per object with graspsim.sampling.staging)."""
+    from dataclasses import replace
+
+    from graspsim.config import DEFAULT
+
+    config = config or DEFAULT
+    changes: dict[str, Any] = {"spot": args.staging or "auto"}
+    if args.overhang is not None:
+        changes["overhang_m"] = args.overhang
+    return replace(config, staging=replace(config.staging, **changes))
+
+
 GRIPPER_HELP = (
     "the hand: tiago (default), panda, robotiq_2f85, or one added with graspsim gripper add "
     "(graspsim gripper --list)"

@@ -8,6 +8,7 @@ import sys
 from graspsim.cli.common import (
     add_command,
     add_gripper_argument,
+    add_staging_arguments,
     gripper_names,
     positive_int,
     print_json,
@@ -16,7 +17,8 @@ from graspsim.cli.common import (
 GENERATE_FLAGS = (
     "objects", "grasps_per_object", "sampler", "uniform_share", "grasps", "actions", "seed",
     "chunk_size", "fidelity", "perturb", "perturb_seed", "perturb_max", "perturb_full",
-    "workers", "backend", "ray_address", "out", "views", "image_size", "depth_noise",
+    "workers", "backend", "ray_address", "out", "views", "image_size", "depth_noise", "staging",
+    "overhang",
 )  # fmt: skip
 
 
@@ -105,6 +107,9 @@ def cmd_inspect(args: argparse.Namespace) -> int:
         table.add_column(column, justify="left" if left else "right", no_wrap=True)
     for name, row in summary["objects"].items():
         cells = [_share(row["n_valid"][a], row["n_grasps"]) for a in actions]
+        staged = row.get("staging") or {}
+        if staged.get("spot") == "edge":  # say where its labels were made
+            name += f" (edge, {1000 * staged['overhang_m']:.0f} mm over)"
         table.add_row(name, row["family"], str(row["n_grasps"]), *cells)
     table.add_row("all", "", str(summary["n_grasps"]),
                   *[_share(summary["actions"][a]["n_valid"], summary["n_grasps"])
@@ -221,6 +226,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     what.add_argument("--perturb-max", type=int, metavar="N", help="refuse --perturb above N (64)")
     what.add_argument("--perturb-full", action="store_true",
                       help="roll every action out in all K worlds (no adaptive stop)")  # fmt: skip
+    add_staging_arguments(what)
     seen = generate.add_argument_group("what a robot sees: RGB-D views (docs/views.md)")
     seen.add_argument(
         "--views", type=int, metavar="K",

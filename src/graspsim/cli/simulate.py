@@ -9,10 +9,12 @@ from graspsim.cli.common import (
     Parser,
     add_command,
     add_gripper_argument,
+    add_staging_arguments,
     finite_float,
     gripper_spec,
     positive_int,
     print_json,
+    staging_config,
     stderr_console,
 )
 
@@ -20,12 +22,19 @@ from graspsim.cli.common import (
 def cmd_grasps_sample(args: argparse.Namespace) -> int:
     from graspsim.assets.objects import get_object
     from graspsim.sampling import sample_grasps
+    from graspsim.sampling.staging import resolve_staging
 
     gripper = gripper_spec(args.gripper)
     record = get_object(args.object)
     with stderr_console().status(f"sampling {args.n} {args.sampler} grasps of {record.name}"):
+        config = resolve_staging(record, staging_config(args), (gripper,))
         grasps = sample_grasps(
-            record, args.n, seed=args.seed, sampler=args.sampler, gripper=gripper
+            record, args.n, seed=args.seed, sampler=args.sampler, gripper=gripper, config=config
+        )
+    if config.staging.spot == "edge":
+        sys.stderr.write(
+            f"staged at the table's edge, {config.staging.overhang_m:g} m overhanging: the "
+            "grasps are those clear of the table there\n"
         )
     if len(grasps) < args.n:
         sys.stderr.write(
@@ -88,6 +97,7 @@ def cmd_trial(args: argparse.Namespace) -> int:
     config = perturbation_config(
         args.perturb, args.perturb_seed, args.perturb_max, args.perturb_full
     )
+    config = staging_config(args, config)
     gripper = gripper_spec(args.gripper)
     result = label_grasp(
         args.object, args.pose, args.action, video=args.video, config=config, gripper=gripper
@@ -101,6 +111,8 @@ def cmd_trial(args: argparse.Namespace) -> int:
         if "robust" in outcome:
             line += " · " + robust_text(outcome["robust"])
         print(line)
+    if result["staging"]["spot"] == "edge":
+        print(f"(staged at the table's edge, {result['staging']['overhang_m']:g} m overhanging)")
     if args.video:
         print(f"wrote {args.video}")
     return 0
@@ -122,6 +134,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     sample.add_argument("--sampler", choices=["antipodal", "uniform"], default="antipodal")
     sample.add_argument("-o", "--output", default=None, help="write grasps.npz")
     add_gripper_argument(sample)
+    add_staging_arguments(sample)
     sample.add_argument("--json", action="store_true")
     sample.set_defaults(run=cmd_grasps_sample)
 
@@ -159,5 +172,6 @@ def register(commands: argparse._SubParsersAction) -> None:
         "decided); with --video, films them all, a borderline grasp's picture",
     )  # fmt: skip
     add_gripper_argument(trial)
+    add_staging_arguments(trial)
     trial.add_argument("--json", action="store_true")
     trial.set_defaults(run=cmd_trial)

@@ -6,12 +6,19 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from graspsim.cli.common import add_command, stderr_console
+from graspsim.cli.common import (
+    add_command,
+    add_staging_arguments,
+    gripper_spec,
+    staging_config,
+    stderr_console,
+)
 
 
 def cmd_observe(args: argparse.Namespace) -> int:
     from graspsim.assets.objects import get_object
     from graspsim.errors import InputError
+    from graspsim.sampling.staging import resolve_staging
     from graspsim.views.cameras import CAMERA_NAMES, parse_image_size
     from graspsim.views.noise import noise_model
     from graspsim.views.observe import observe, save_view
@@ -29,9 +36,11 @@ def cmd_observe(args: argparse.Namespace) -> int:
     record = get_object(args.object)
     label = f"rendering {record.name} from the {args.camera} camera at {size[0]}x{size[1]}"
     with stderr_console().status(label):
+        # Where generate stands it (auto: a plate at the table's edge), or as asked.
+        config = resolve_staging(record, staging_config(args), (gripper_spec(None),))
         arrays = observe(
             record, camera=args.camera, seed=args.seed, depth_noise=args.depth_noise,
-            image_size=size, props=not args.no_props, randomize=args.randomize,
+            image_size=size, props=not args.no_props, randomize=args.randomize, config=config,
         )  # fmt: skip
         try:
             save_view(output, arrays)
@@ -91,6 +100,7 @@ def register(commands: argparse._SubParsersAction) -> None:
         "--randomize", action="store_true",
         help="jitter the lights and colours of the RGB (seeded; depth and segmentation alike)",
     )  # fmt: skip
+    add_staging_arguments(observe)
     observe.add_argument("-o", "--output", required=True, help="the view .npz to write")
     observe.set_defaults(run=cmd_observe)
 

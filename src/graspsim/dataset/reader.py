@@ -324,6 +324,23 @@ class Dataset:
             raise InputError(f"object index {key} out of range (0..{len(self.objects) - 1})")
         return self.objects[int(key)]
 
+    @cached_property
+    def stagings(self) -> list[dict[str, Any] | None]:
+        """Where each object stood when its labels were simulated (``objects/staging``:
+        ``{"spot", "overhang_m", "position_m"}``); None for a file made before staging (the
+        table's centre)."""
+        with self._file() as f:
+            if schema.OBJECT_STAGING not in f:
+                return [None] * len(self.objects)
+            return [json.loads(text) for text in f[schema.OBJECT_STAGING].asstr()[:]]
+
+    def object_config(self, key: int | str) -> Config:
+        """:attr:`sim_config` with the object's staging (index or name): the config its
+        labels' world was built from."""
+        from graspsim.scene.staging import staged_config
+
+        return staged_config(self.sim_config, self.stagings[self._object_index(key)])
+
     def record(self, key: int | str) -> ObjectRecord:
         """The stored object (index or name) rebuilt as a library :class:`ObjectRecord` from the
         file alone (its record, mesh and hulls; written once into the graspsim cache), ready for
@@ -494,6 +511,7 @@ class Dataset:
             summary["objects"][stored.name] = {
                 "family": stored.family,
                 "source": stored.source,
+                "staging": self.stagings[i],
                 "n_grasps": count,
                 "n_valid": {a: int(self.labels[a][rows].sum()) for a in self.actions},
                 "valid_fraction": {

@@ -41,7 +41,7 @@ def replay(
     if action not in dataset.actions:
         raise InputError(f"action {action!r} is not in the dataset ({', '.join(dataset.actions)})")
     record = dataset.record(int(dataset.object_index[index]))
-    config = dataset.sim_config
+    config = dataset.object_config(int(dataset.object_index[index]))
     pose = dataset.poses[index]
     gripper = dataset.gripper(int(dataset.gripper_index[index]))
     world = TrialWorld.build(record, config, gripper=gripper)

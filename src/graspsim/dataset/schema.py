@@ -53,6 +53,7 @@ GRASP_COLUMNS = (POSE, OBJECT_INDEX, WIDTH, SAMPLER)
 GRIPPER_INDEX = "grasps/gripper_index"  # (N,) row into GRIPPERS; absent: every grasp TIAGo's
 OBJECTS = "objects"  # one row per object: the columns below, and GEOMETRY/<i>
 OBJECT_NAME = f"{OBJECTS}/name"
+OBJECT_STAGING = f"{OBJECTS}/staging"  # JSON text per object: where its labels were simulated
 # One row per hand: name, spec (JSON), figures (JSON, as measured), the measured figures as
 # columns (GRIPPER_FIGURES), model_sha256, and model/<h>/<file> (the hand's model folder, bytes).
 GRIPPERS = "grippers"

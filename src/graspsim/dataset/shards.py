@@ -42,6 +42,9 @@ class UnitResult:
     # (n, K) bool}
     # (schema.ROBUST_COLUMNS); empty without perturbed worlds.
     robust: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
+    # Where the object stood (graspsim.scene.staging.staging_record); None: at the centre (a
+    # unit written before staging existed).
+    staging: dict[str, Any] | None = None
 
     def __len__(self) -> int:
         return len(self.poses)
@@ -57,6 +60,7 @@ class UnitResult:
         actions: Sequence[str],
         outcomes: Sequence[Mapping[str, Mapping[str, Any]]],
         robust: Mapping[str, Mapping[str, np.ndarray]] | None = None,
+        staging: Mapping[str, Any] | None = None,
     ) -> UnitResult:
         """Columns from ``label_in_world`` results, one per grasp. Metrics are flattened
         (:func:`~graspsim.dataset.schema.flatten_metrics`); a metric absent for a grasp is NaN.
@@ -83,6 +87,7 @@ class UnitResult:
             reasons=reasons,
             metrics=metrics,
             robust={a: dict(columns) for a, columns in (robust or {}).items()},
+            staging=dict(staging) if staging is not None else None,
         )
 
     # A unit file is an .npz of a few packed arrays (one read per kind, not per column):
@@ -105,6 +110,7 @@ class UnitResult:
             "metric_names": np.array(names, dtype=str),
             "metrics": np.stack(columns, axis=1) if columns else np.zeros((n, 0), np.float32),
             **self._robust_arrays(),
+            **({"staging": np.array(json.dumps(self.staging))} if self.staging else {}),
         }
 
     def _robust_arrays(self) -> dict[str, np.ndarray]:
@@ -139,6 +145,7 @@ class UnitResult:
                 a: _robust_of(members, i)
                 for i, a in enumerate(members.get("robust_actions", np.zeros(0, str)).tolist())
             },
+            staging=json.loads(str(members["staging"])) if "staging" in members else None,
         )
 
 

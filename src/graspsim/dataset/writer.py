@@ -21,6 +21,7 @@ from graspsim.dataset import schema
 from graspsim.dataset.grippers import StoredGripper
 from graspsim.dataset.objects import StoredObject
 from graspsim.dataset.shards import UnitResult, fsync
+from graspsim.errors import GraspsimError
 
 # --------------------------------------------------------------------------- the final file
 
@@ -39,7 +40,11 @@ def _create(group: h5py.Group, name: str, shape: tuple[int, ...], dtype: Any, **
     )  # fmt: skip
 
 
-def _write_objects(f: h5py.File, objects: Sequence[StoredObject]) -> None:
+def _write_objects(
+    f: h5py.File,
+    objects: Sequence[StoredObject],
+    stagings: Mapping[int, dict[str, Any] | None],
+) -> None:
     group = f.create_group(schema.OBJECTS)
     text = h5py.string_dtype("utf-8")
     group["name"] = _string_column([o.name for o in objects])
@@ -55,6 +60,9 @@ def _write_objects(f: h5py.File, objects: Sequence[StoredObject]) -> None:
         "record", data=[json.dumps(o.record, sort_keys=True) for o in objects], dtype=text
     )  # the full object.json (density, inertia, provenance, ...)
     group["hulls_key"] = _string_column([o.hulls_key for o in objects])
+    group.create_dataset(
+        "staging", data=[json.dumps(stagings.get(i)) for i in range(len(objects))], dtype=text
+    )  # JSON text: {"spot", "overhang_m", "position_m"} where its labels were simulated, or null
     for index, stored in enumerate(objects):
         shape = group.create_group(schema.geometry_path(index))
         shape.create_dataset("vertices", data=stored.vertices, **schema.COMPRESSION)
@@ -164,9 +172,12 @@ def write_dataset(
     metric_names: dict[str, set[str]] = {a: set() for a in actions}
     occurred: set[str] = set()
     robust_worlds = 0  # K, the perturbed worlds per grasp (0: no robust labels)
-    for _, _, path in merged:
+    stagings: dict[int, dict[str, Any] | None] = {}  # per object, as its units recorded it
+    for index, _, path in merged:
         unit = UnitResult.load(path)
         total += len(unit)
+        if stagings.setdefault(index, unit.staging) != unit.staging:
+            raise GraspsimError(f"the units of object {index} disagree on its staging")
         for columns in unit.robust.values():
             robust_worlds = max(robust_worlds, columns["outcomes"].shape[1])
         for action in actions:
@@ -184,7 +195,7 @@ def write_dataset(
             for key, value in attrs.items():
                 f.attrs[key] = value
             f.attrs["actions"] = list(actions)
-            _write_objects(f, objects)
+            _write_objects(f, objects, stagings)
             if grippers is not None:
                 _write_grippers(f, grippers)
             if views:

@@ -33,6 +33,7 @@ from graspsim.generate.job import DEFAULT_GRIPPERS, Job, RunOptions, first_diffe
 from graspsim.generate.progress import Progress
 from graspsim.generate.settings import job_from_settings, run_options_from_settings, settings_from
 from graspsim.generate.worker import JobContext
+from graspsim.scene.staging import spawn_position_world, staged_config
 
 
 def _with_hands(config: Any) -> Any:
@@ -130,6 +131,9 @@ def run(
     started = time.monotonic()
     store = ShardStore(options.out)
     objects = {name: StoredObject.from_record(get_object(name)) for name in job.objects}
+    if job.config.staging.spot == "edge":  # every object must stand there: refused up front
+        for name in job.objects:
+            spawn_position_world(get_object(name), job.config.staging)
     if not _prepare(store, options, _manifest(job, objects)):
         n = len(job.units())
         return _summary(
@@ -151,7 +155,7 @@ def run(
         for unit in units:
             if unit.key in done:
                 meter.skip(unit.object_name, unit.size)
-        context = JobContext(job.seed, job.actions, job.config.to_dict())
+        context = JobContext(job.seed, job.actions, job.config.to_dict(), tuple(job.grippers))
 
         def commit(result: UnitResult) -> None:
             store.commit(result)
@@ -178,8 +182,17 @@ def run(
             # In this process, after the labels: the worlds are those the labels came from
             # (materialized records, the job's config), rebuilt once per object.
             records = {name: stored.materialize() for name, stored in objects.items()}
+            first: dict[
+                str, str
+            ] = {}  # each object's first unit: it recorded where the object stood
+            for unit in units:
+                first.setdefault(unit.object_name, unit.key)
+            configs = {
+                name: staged_config(job.config, UnitResult.load(store.path(key)).staging)
+                for name, key in first.items()
+            }
             views = commit_views(
-                store.dir / "views", records, job.objects, job.config, job.views, job.seed
+                store.dir / "views", records, job.objects, configs, job.views, job.seed
             )
         attrs = {
             "format_version": schema.format_version_for(job.grippers),

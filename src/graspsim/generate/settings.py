@@ -143,6 +143,16 @@ def _sim_config(settings: Mapping[str, Any]) -> Config:
         if fidelity not in FIDELITIES:
             raise InputError(f"unknown fidelity {fidelity!r} (choose from {', '.join(FIDELITIES)})")
         data["fidelity"] = fidelity
+    # A job stages each object where it can be grasped (auto) unless told otherwise.
+    spot = _typed(settings, "staging", str, None)
+    if spot is None and "spot" not in overrides.get("staging", {}):
+        spot = "auto"
+    overhang = _typed(settings, "overhang", float, None)
+    data["staging"] = {
+        **data["staging"],
+        **({"spot": spot} if spot is not None else {}),
+        **({"overhang_m": overhang} if overhang is not None else {}),
+    }
     trials = _typed(settings, "perturb", int, None)
     if trials is not None:
         most = _typed(settings, "perturb_max", int, PERTURB_MAX)

@@ -25,7 +25,7 @@ from graspsim.config import Config
 from graspsim.errors import InputError
 from graspsim.views.cameras import DEFAULT_IMAGE_SIZE, parse_image_size
 from graspsim.views.noise import NOISE_MODELS
-from graspsim.views.observe import make_camera, render_view, save_view
+from graspsim.views.observe import make_camera, render_view, save_view, staging_shift
 from graspsim.views.render import SEGMENT_IDS, ViewRenderer
 
 MAX_VIEWS = 64  # a typo guard: each 640x480 view stores about 1 MB
@@ -98,7 +98,7 @@ def render_object_views(
         for k, name in enumerate(names):
             camera = make_camera(
                 name, record, T_world_object, settings.image_size,
-                view_rng(seed, record.name, k, 0),
+                view_rng(seed, record.name, k, 0), staging_shift(world),
             )  # fmt: skip
             views.append(
                 render_view(
@@ -129,18 +129,19 @@ def commit_views(
     folder: Path,
     records: dict[str, ObjectRecord],
     objects: tuple[str, ...],
-    config: Config,
+    configs: dict[str, Config],
     settings: ViewSettings,
     seed: int,
 ) -> list[tuple[int, Path]]:
-    """Render and commit the views of every object not yet committed in ``folder``; returns
+    """Render and commit the views of every object not yet committed in ``folder``, each in the
+    world of its config (``configs``: the job's, with the object's staging); returns
     ``(object index, npz)`` for them all, in the job's order."""
     folder.mkdir(parents=True, exist_ok=True)
     done = []
     for index, name in enumerate(objects):
         path = folder / f"{index:05d}.npz"
         if not path.is_file():
-            save_view(path, render_object_views(records[name], config, settings, seed))
+            save_view(path, render_object_views(records[name], configs[name], settings, seed))
         done.append((index, path))
     return done
 

@@ -7,16 +7,17 @@ from __future__ import annotations
 import json
 from collections import OrderedDict
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from graspsim.assets.objects import ObjectRecord
-from graspsim.config import Config
+from graspsim.config import Config, StagingConfig
 from graspsim.dataset.shards import UnitResult
 from graspsim.generate.job import Unit, unit_seed
 from graspsim.scene.hand_world import TrialWorld
+from graspsim.scene.staging import staging_record
 from graspsim.sim.results import LabelResult
 
 
@@ -27,6 +28,7 @@ class JobContext:
     seed: int
     actions: tuple[str, ...]
     config: dict[str, Any]  # Config.to_dict()
+    grippers: tuple[str, ...] = ("tiago",)  # the job's hands: an ``auto`` staging asks them all
 
     @property
     def config_key(self) -> str:
@@ -45,6 +47,7 @@ class WorldCache:
     def __init__(self, size: int = 4) -> None:
         self.size = size  # units come object by object: a few worlds suffice
         self._worlds: OrderedDict[tuple[str, str, str], TrialWorld] = OrderedDict()
+        self._stagings: dict[tuple[str, str], StagingConfig] = {}
 
     def world_for(
         self, record: ObjectRecord, context: JobContext, gripper: str = "tiago"
@@ -55,9 +58,15 @@ class WorldCache:
         if key in self._worlds:
             self._worlds.move_to_end(key)
             return self._worlds[key]
-        world = TrialWorld.build(
-            record, Config.from_dict(context.config), gripper=get_gripper(gripper)
-        )
+        from graspsim.sampling.staging import resolve_staging
+
+        config = Config.from_dict(context.config)
+        staged = (record.content_sha256, context.config_key)
+        if staged not in self._stagings:  # kept beyond the worlds: a probe builds a world too
+            hands = [get_gripper(name) for name in context.grippers]
+            self._stagings[staged] = resolve_staging(record, config, hands).staging
+        config = replace(config, staging=self._stagings[staged])
+        world = TrialWorld.build(record, config, gripper=get_gripper(gripper))
         self._worlds[key] = world
         while len(self._worlds) > self.size:
             self._worlds.popitem(last=False)
@@ -105,8 +114,9 @@ def label_unit(
     outcomes = [result.to_dict() for result in labels]
     robust = robust_columns(world, poses, context.actions, labels)
     return UnitResult.from_outcomes(
-        unit.key, unit.object_name, poses, widths, samplers, context.actions, outcomes, robust
-    )
+        unit.key, unit.object_name, poses, widths, samplers, context.actions, outcomes, robust,
+        staging=staging_record(world.record, world.config.staging),
+    )  # fmt: skip
 
 
 def robust_columns(

@@ -106,18 +106,21 @@ def rank_grasps(
     ``perturbation`` (with ``trials`` >= 1; only with ``verify``): also the robust rate of each
     verified pick in those perturbed worlds."""
     from graspsim.sampling import sample_grasps
+    from graspsim.sampling.staging import auto_staged
     from graspsim.scene.hand_world import TrialWorld
 
     if perturbation is not None and (not verify or perturbation.trials < 1):
         raise InputError("robust rates need --verify and at least one perturbed world")
     check_applicable(model, record, action)
-    if world is None:  # one compiled world samples and verifies
-        world = TrialWorld.build(record, gripper=gripper or DEFAULT_GRIPPER)
+    if world is None:  # one compiled world samples and verifies, the object staged as generate
+        hand = gripper or DEFAULT_GRIPPER
+        world = TrialWorld.build(record, auto_staged(record, hand), gripper=hand)
     hand = world.gripper
     grasps = sample_grasps(record, n, seed=seed, sampler="antipodal", world=world)
     if len(grasps) == 0:
         raise InputError(f"no collision-free grasp of {record.name!r} was found")
-    rows = grasp_columns(ObjectShape.from_record(record), grasps.poses, hand)
+    contact = model.schema.id == "contact"
+    rows = grasp_columns(ObjectShape.from_record(record), grasps.poses, hand, contact=contact)
     rows["object"] = record.name
     rows["family"] = record.family
     feasible, ranked, score, votes = vote_rank(model, rows, action, top)
@@ -205,6 +208,7 @@ POSE_MATCH_DEG = 5.0
 def _verification_world(observation, record: ObjectRecord, gripper: GripperSpec):
     """The trial world of ``record`` and the object's rest pose there, refused when the view
     names another object or poses it elsewhere."""
+    from graspsim.sampling.staging import auto_staged
     from graspsim.scene.hand_world import TrialWorld
 
     if observation.object_name is not None and observation.object_name != record.name:
@@ -212,7 +216,7 @@ def _verification_world(observation, record: ObjectRecord, gripper: GripperSpec)
             f"the view is of {observation.object_name!r}, not {record.name!r}: --verify "
             "--object must name the object the view shows"
         )
-    world = TrialWorld.build(record, gripper=gripper)
+    world = TrialWorld.build(record, auto_staged(record, gripper), gripper=gripper)
     T_world_object = world.start_object_pose_world()
     if observation.T_world_object is not None:
         shift = float(np.linalg.norm(observation.T_world_object[:3, 3] - T_world_object[:3, 3]))

@@ -26,6 +26,7 @@ from graspsim.frames import pose7_to_matrix
 from graspsim.sampling.antipodal import antipodal_candidates
 from graspsim.sampling.uniform import uniform_candidates
 from graspsim.scene.hand_world import TrialWorld
+from graspsim.scene.kitchen import TABLE_HALF_SIZE, TABLE_TOP_Z
 
 SAMPLERS = {"antipodal": antipodal_candidates, "uniform": uniform_candidates}
 MAX_ROUNDS = 30
@@ -83,11 +84,40 @@ def collision_free(
     if object_world is None:
         object_world = world.start_object_pose_world()
     grasp_world = object_world @ pose7_to_matrix(grasp_object)
+    if closes_on_table(grasp_world, world.gripper):
+        return False
     approach = grasp_world[:3, 2]
     for back in np.linspace(0.0, settings.approach_distance_m, settings.approach_checks):
         pose = grasp_world.copy()
         pose[:3, 3] -= back * approach
         if world.open_gripper_collides(pose, settings.collision_depth_m):
+            return False
+    return True
+
+
+def closes_on_table(grasp_world: np.ndarray, hand: GripperSpec) -> bool:
+    """Does the space the pads close through overlap the table top? That space is the box
+    ``|x| <= w/2, |y| <= p_w/2, |z| <= p_l/2`` of the grasp frame (``w`` the open gap, ``p_w``
+    and ``p_l`` the pads' width and length), shrunk by 1 mm; it meets the top's box where a
+    separating-axis test finds no axis apart. At the table's edge an open hand can straddle the
+    40 mm top, a finger under it and clear of everything: it would pinch the table, not the
+    object. (At the centre the pads would be inside the table first: no grasp there changes.)"""
+    inset = 0.001
+    half_grasp = (
+        np.array([hand.max_opening_m / 2, hand.pad_size_m[1] / 2, hand.pad_size_m[2] / 2]) - inset
+    )
+    half_table = np.asarray(TABLE_HALF_SIZE, dtype=float)
+    offset = np.array([0.0, 0.0, TABLE_TOP_Z - TABLE_HALF_SIZE[2]]) - grasp_world[:3, 3]
+    turn = grasp_world[:3, :3]  # the grasp box's axes as columns; the table's are the world's
+    axes = [*turn.T, *np.eye(3)]
+    axes += [np.cross(a, b) for a in turn.T for b in np.eye(3)]
+    for axis in axes:
+        norm = float(np.linalg.norm(axis))
+        if norm < 1e-9:
+            continue  # parallel edges: covered by the face axes
+        axis = axis / norm
+        reach = half_grasp @ np.abs(turn.T @ axis) + half_table @ np.abs(axis)
+        if abs(offset @ axis) > reach:
             return False
     return True
 

@@ -62,7 +62,8 @@ from graspsim.config import DEFAULT, Config
 from graspsim.errors import ModelError
 from graspsim.frames import pose7_to_matrix
 from graspsim.scene.contents import add_particles, place_contents
-from graspsim.scene.kitchen import OBJECT_SPOT, add_object, compile_model, kitchen_arena
+from graspsim.scene.kitchen import add_object, compile_model, kitchen_arena
+from graspsim.scene.staging import spawn_position_world
 from graspsim.scene.world import ObjectWorld, _id, _is_under
 
 ROBOT = "tiago/"
@@ -198,7 +199,11 @@ class ArmWorld(ObjectWorld):
         fill = place_contents(record, config.contents, config.contents.count) if contents else None
         if fill is not None:
             turn = Rotation.from_euler("z", object_yaw_rad)
-            add_particles(arena, replace(fill, positions=turn.apply(fill.positions)), OBJECT_SPOT)
+            add_particles(
+                arena,
+                replace(fill, positions=turn.apply(fill.positions)),
+                spawn_position_world(record, config.staging),
+            )
         return cls(
             record,
             config,

@@ -32,7 +32,8 @@ from graspsim.errors import ModelError
 from graspsim.frames import matrix_to_pose7, pose7_to_matrix
 from graspsim.scene import contents as filling
 from graspsim.scene.contents import add_particles, rigid_load
-from graspsim.scene.kitchen import OBJECT_SPOT, add_object, compile_model, kitchen_arena
+from graspsim.scene.kitchen import add_object, compile_model, kitchen_arena
+from graspsim.scene.staging import spawn_position_world
 from graspsim.scene.world import CompiledScene, ObjectWorld, _id
 
 HAND = "floating_gripper/"
@@ -56,6 +57,8 @@ class TrialWorld(ObjectWorld):
         thinned: bool = False,
     ) -> None:
         self.record, self.config = record, config
+        # The object frame's origin before settling (the staging's spot): particles fill there.
+        self.spawn_position = spawn_position_world(record, config.staging)
         self._bind(model, record, gripper, FINGERS)
         obj, m = mujoco.mjtObj, model
         self.mount_body = _id(m, obj.mjOBJ_BODY, HAND + floating_gripper.MOUNT_BODY)
@@ -303,7 +306,7 @@ def _compile(
     add_object(arena, record, config, inertial=inertial, max_hull_vertices=max_hull_vertices)
     arena.attach(floating_gripper.floating_gripper_mjcf(gripper, config.physics))
     if fill is not None:
-        add_particles(arena, fill, OBJECT_SPOT, joints=joints)
+        add_particles(arena, fill, spawn_position_world(record, config.staging), joints=joints)
     model = compile_model(arena)
     if config.fidelity == "fast" and not config.fast.multiccd:
         model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MULTICCD)

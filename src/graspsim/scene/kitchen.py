@@ -205,14 +205,22 @@ class Scene:
 def add_object(
     arena: mjcf.RootElement, record: objects.ObjectRecord, config: Config = DEFAULT, **model_options
 ) -> str:
-    """Attach ``record`` on a free joint at the table's object spot; return its body name.
+    """Attach ``record`` on a free joint where ``config.staging`` stands it (the table's centre
+    or its edge, :mod:`graspsim.scene.staging`); return its body name. The close-up camera's
+    target moves with it.
 
     ``model_options`` go to :func:`object_model`.
     """
+    from graspsim.scene.staging import spawn_position_world  # staging reads this module's table
+
+    position = spawn_position_world(record, config.staging)
     prop = object_model(record, config, **model_options)
     frame = arena.worldbody.attach(prop)
-    frame.pos = list(OBJECT_SPOT)
+    frame.pos = list(position)
     frame.add("freejoint", name="object_joint")
+    spot = arena.worldbody.find("body", "object_spot")
+    if spot is not None:
+        spot.pos = list(position + [0, 0, 0.06])
     return f"{record.name}/object"
 
 

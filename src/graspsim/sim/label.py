@@ -19,6 +19,7 @@ from graspsim.frames import normalize_pose7
 from graspsim.sampling.width import closing_width
 from graspsim.scene import TARGET_GLASS_CENTER
 from graspsim.scene.hand_world import TrialWorld, object_to_world
+from graspsim.scene.staging import staging_record
 from graspsim.sim.actions import ACTIONS, parse_actions
 from graspsim.sim.results import ActionResult, LabelResult, Verdict
 from graspsim.sim.trial import run_lift
@@ -180,6 +181,9 @@ def label_grasp(
 ) -> dict[str, Any]:
     """Simulate ``pose`` (object frame) on the object and judge it for the asked actions.
 
+    The object stands where ``config.staging`` says (``auto``: resolved for it and ``gripper``
+    here); the JSON's ``"staging"`` tells where (:func:`~graspsim.scene.staging.staging_record`).
+
     The checked entry point of ``graspsim trial``, and its JSON (``"gripper"``: the hand's
     name): ``actions`` is parsed, the pose checked (a grasp wider than ``gripper`` opens is
     refused; a ``world`` given brings its own hand), and ``video`` rendered if asked.
@@ -194,7 +198,11 @@ def label_grasp(
     wanted = parse_actions(actions)
     gripper = world.gripper if world is not None else gripper  # a world given: its hand
     pose = check_grasp(record, np.asarray(pose, dtype=float), gripper)
-    world = world or TrialWorld.build(record, config, gripper=gripper)
+    if world is None:
+        from graspsim.sampling.staging import resolve_staging
+
+        staged = resolve_staging(record, config, (gripper,))
+        world = TrialWorld.build(record, staged, gripper=gripper)
     tally: RobustTally | None = None
     if world.config.perturbation.trials > 0 and video is not None:
         labels, tally = filmed_robust_labels(world, pose, wanted, video)
@@ -212,5 +220,6 @@ def label_grasp(
         "object": record.name,
         "gripper": gripper.name,
         "pose": [round(float(v), 6) for v in pose],
+        "staging": staging_record(record, world.config.staging),
         "results": {"lift": results["lift"], **{n: results[n] for n in wanted if n != "lift"}},
     }

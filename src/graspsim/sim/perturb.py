@@ -64,7 +64,6 @@ from graspsim.config import LiftCriteria, PerturbationConfig
 from graspsim.frames import matrix_to_pose7, normalize_pose7, pose7_to_matrix
 from graspsim.scene import contents as filling
 from graspsim.scene.hand_world import TrialWorld
-from graspsim.scene.kitchen import OBJECT_SPOT
 from graspsim.sim.results import LabelResult
 
 # The standard normal quantile of 0.975: a two-sided 95 % interval.
@@ -158,9 +157,12 @@ def executed_criteria(criteria: LiftCriteria, config: PerturbationConfig) -> Lif
 _SAVED_FIELDS = ("geom_friction", "body_mass", "body_inertia", "actuator_forcerange", "qpos0")
 
 
-def _set_particles_qpos0(model: mujoco.MjModel, bodies: np.ndarray, positions: np.ndarray) -> None:
-    """Where ``mj_resetData`` puts each particle: ``OBJECT_SPOT + p`` (object frame ``p``)."""
-    for body, point in zip(bodies, positions + OBJECT_SPOT, strict=True):
+def _set_particles_qpos0(
+    model: mujoco.MjModel, bodies: np.ndarray, positions: np.ndarray, spawn: np.ndarray
+) -> None:
+    """Where ``mj_resetData`` puts each particle: ``spawn + p`` (object frame ``p``; ``spawn``
+    the object frame's origin before settling, the staging's spot)."""
+    for body, point in zip(bodies, positions + spawn, strict=True):
         joint = model.body_jntadr[body]
         adr = model.jnt_qposadr[joint]
         if model.jnt_type[joint] == mujoco.mjtJoint.mjJNT_FREE:
@@ -189,7 +191,7 @@ def _apply(world: TrialWorld, p: Perturbation) -> None:
         m.body_inertia[held] *= p.mass_scale
         if primary and fill is not world.fill and len(scene.particle_bodies):
             # Particles simulated in the primary model: they start (and settle) where refilled.
-            _set_particles_qpos0(m, scene.particle_bodies, fill.positions)
+            _set_particles_qpos0(m, scene.particle_bodies, fill.positions, world.spawn_position)
     world.fill = fill  # a separate contents model fills its particles from here
     world.resettle()
 

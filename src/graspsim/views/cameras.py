@@ -233,14 +233,19 @@ def _torso_in_base() -> np.ndarray:
     return np.linalg.inv(T_world_base) @ T_world_torso
 
 
-def torso_pose_world(torso_lift_m: float = HEAD_TORSO_LIFT_M) -> np.ndarray:
+def torso_pose_world(
+    torso_lift_m: float = HEAD_TORSO_LIFT_M, base_shift_m: np.ndarray | None = None
+) -> np.ndarray:
     """``T_world_torso_lift_link`` of the robot where the arm world stands it at the table
-    (``scene.arm_world.BASE_POSITION``, facing +x), torso lifted by ``torso_lift_m``."""
+    (``scene.arm_world.BASE_POSITION``, facing +x), moved by ``base_shift_m`` (world), torso
+    lifted by ``torso_lift_m``."""
     from graspsim.scene.arm_world import BASE_POSITION, BASE_YAW_RAD
 
     T_world_base = np.eye(4)
     T_world_base[:3, :3] = Rotation.from_euler("z", BASE_YAW_RAD).as_matrix()
     T_world_base[:3, 3] = BASE_POSITION
+    if base_shift_m is not None:
+        T_world_base[:3, 3] += np.asarray(base_shift_m, dtype=float)
     lift = np.eye(4)
     lift[2, 3] = torso_lift_m  # the slide is along the base's z
     return T_world_base @ lift @ _torso_in_base()
@@ -285,9 +290,11 @@ def head_camera(
     height: int = DEFAULT_IMAGE_SIZE[1],
     *,
     torso_lift_m: float = HEAD_TORSO_LIFT_M,
+    base_shift_m: np.ndarray | None = None,
 ) -> Camera:
-    """The TIAGo head camera, robot at the table, looking at ``target_world``."""
-    torso = torso_pose_world(torso_lift_m)
+    """The TIAGo head camera, robot at the table (moved by ``base_shift_m``), looking at
+    ``target_world``."""
+    torso = torso_pose_world(torso_lift_m, base_shift_m)
     pan, tilt = head_angles_towards(np.asarray(target_world, dtype=float), torso)
     return Camera("head", width, height, intrinsics_from_fov(width, height),
                   head_rgb_pose(torso, pan, tilt))  # fmt: skip

@@ -53,14 +53,28 @@ def make_camera(
     T_world_object: np.ndarray,
     size: tuple[int, int],
     rng: np.random.Generator,
+    staging_shift_m: np.ndarray | None = None,
 ) -> Camera:
-    """The ``head`` or a ``shell`` camera looking at ``record`` posed at ``T_world_object``."""
+    """The ``head`` or a ``shell`` camera looking at ``record`` posed at ``T_world_object``.
+
+    ``staging_shift_m``: how far the object's staging moved it from the table's centre (world).
+    The robot stands back by as much, so that it sees an object at the table's edge as it sees
+    one at the centre: from where it stands at the table its head would have to look straight
+    down at the near edge, past its 60 degree tilt."""
     centre = object_centre_world(record, T_world_object)
     if name == "head":
-        return head_camera(centre, *size)
+        return head_camera(centre, *size, base_shift_m=staging_shift_m)
     if name == "shell":
         return shell_camera(rng, centre, np.asarray(record.extents_m), *size)
     raise InputError(f"unknown camera {name!r}: one of {', '.join(CAMERA_NAMES)}")
+
+
+def staging_shift(world: Any) -> np.ndarray:
+    """How far ``world``'s staging stood its object from the table's centre (world, exactly 0
+    at the centre)."""
+    from graspsim.scene import OBJECT_SPOT
+
+    return np.asarray(world.spawn_position, dtype=float) - OBJECT_SPOT
 
 
 def render_view(
@@ -104,8 +118,9 @@ def observe(
     world.set_state(world.start_state)
     T_world_object = world.start_object_pose_world()
     cam = make_camera(
-        camera, record, T_world_object, image_size, np.random.default_rng((seed, CAMERA_STREAM))
-    )
+        camera, record, T_world_object, image_size, np.random.default_rng((seed, CAMERA_STREAM)),
+        staging_shift(world),
+    )  # fmt: skip
     with ViewRenderer(world.model, *image_size, object_name=record.name) as renderer:
         view = render_view(
             world, renderer, cam, depth_noise=depth_noise,

@@ -29,6 +29,7 @@ from graspsim.config import Config
 from graspsim.errors import SimulationError
 from graspsim.scene import TABLE_TOP_Z
 from graspsim.scene.hand_world import TrialWorld
+from graspsim.scene.kitchen import TABLE_HALF_SIZE
 from graspsim.sim.results import ActionResult, LiftResult
 from graspsim.sim.schedule import Schedule
 
@@ -95,7 +96,7 @@ class Trace:
         self.touching.append(contacts["left"] + contacts["right"] + contacts["other"] > 0)
         self.gripper_table.append(contacts["table"])
         self.object_on_table.append(
-            lowest_point_height(world) <= world.config.actions.table_contact_tolerance_m
+            rests_on_table(world, world.config.actions.table_contact_tolerance_m)
         )
         if world.n_particles:
             self.particles_out.append(int((~world.particles_in_object()).sum()))
@@ -257,6 +258,20 @@ def lowest_point_height(world: HandWorld) -> float:
     transform = world.object_pose_world()
     heights = world.record.outline_vertices @ transform[2, :3] + transform[2, 3]
     return float(heights.min() - TABLE_TOP_Z)
+
+
+def rests_on_table(world: HandWorld, tolerance_m: float) -> bool:
+    """Does the object reach down onto the table top: a vertex of its hull within
+    ``tolerance_m`` of the top's height, and over the top (an object held beyond the table's
+    edge at the table's height is not on the table)? Read as height, not as a contact: a held
+    object chatters by tenths of a millimetre as it slides."""
+    transform = world.object_pose_world()
+    points = world.record.outline_vertices @ transform[:3, :3].T + transform[:3, 3]
+    low = points[:, 2] - TABLE_TOP_Z <= tolerance_m
+    over = (np.abs(points[:, 0]) <= TABLE_HALF_SIZE[0]) & (
+        np.abs(points[:, 1]) <= TABLE_HALF_SIZE[1]
+    )
+    return bool(np.any(low & over))
 
 
 def horizontal_direction(vector: np.ndarray, fallback: np.ndarray, min_norm: float) -> np.ndarray:

@@ -14,10 +14,11 @@ Criteria, in order: ``dropped`` (the pads no longer hold it at the end), ``colli
 gripper geometry touched the table), ``slipped`` (horizontal tracking error between object and
 hand above ``max_tracking_error_m`` at any tick), ``toppled`` (it turned more than
 ``max_tilt_deg`` away from how it stood when the slide began: a bowl held tilted in a rim pinch
-is not toppled, one that tips over while sliding is), ``lifted_off`` (its lowest point within
-``table_contact_tolerance_m`` of the table in fewer than ``min_table_contact_fraction`` of the
-sliding ticks; a held object chatters by tenths of a millimetre as it slides, so contact is
-read as height, not as an instantaneous contact), ``collision`` (something stopped the motion:
+is not toppled, one that tips over while sliding is), ``lifted_off`` (a point of it over the
+table top and within ``table_contact_tolerance_m`` of it, ``rests_on_table``, in fewer than
+``min_table_contact_fraction`` of the sliding ticks; a held object chatters by tenths of a
+millimetre as it slides, so contact is read as height, not as an instantaneous contact; one
+pulled off the table's edge is not on it), ``collision`` (something stopped the motion:
 the object travelled less than ``min_travel_fraction`` of the distance, e.g. the hand ran into
 the bin), ``ok``.
 """
