@@ -27,7 +27,8 @@ def _table(path: str, target: str = "nominal", features: str = "paper"):
 
     if features == "observed":
         return LabelledTable.from_dataset_views(dataset.open(path), target=target)
-    return LabelledTable.from_dataset(dataset.open(path), target=target)
+    contact = features == "contact"
+    return LabelledTable.from_dataset(dataset.open(path), target=target, contact=contact)
 
 
 def _print_scores(result: dict) -> None:
@@ -325,9 +326,11 @@ def register(commands: argparse._SubParsersAction) -> None:
         "part instead of drawn ones, e.g. --split gripper --hold-out panda",
     )  # fmt: skip
     train.add_argument(
-        "--features", choices=["paper", "geometric", "observed"], default="paper",
+        "--features", choices=["paper", "geometric", "contact", "observed"], default="paper",
         help="paper: pose + label-encoded object and action; geometric: the object's shape and "
-        "the hand's figures, transfers to objects and hands never seen; observed: only what one "
+        "the hand's figures, transfers to objects and hands never seen; contact: geometric and "
+        "what the mesh shows where the pads meet it (normals, thickness, curvature, the tips' "
+        "height, the palm against the mouth); observed: only what one "
         "depth view shows, a row per (grasp, view) of a file made with --views K (for "
         "`label --observation`)",
     )  # fmt: skip

@@ -10,6 +10,10 @@ A row of the learning table is one (grasp, action) pair. Two schemas choose its 
   size, mass and mouth, and the hand's figures (its stroke, squeeze, pads and fingers). No
   names, so it applies to objects, and hands, it never saw.
 
+A fourth, ``contact``, adds to the geometric columns what the mesh shows where the pads meet it
+(:mod:`graspsim.learn.contact`): the contacts' normals against the closing axis, the material's
+thickness and curvature there, the fingertips' height and the palm against the mouth's plane.
+
 A third schema, ``observed`` (:mod:`graspsim.learn.observed`), reads no record at all: its
 columns come from one depth view of the object (its visible points, the table) and the hand,
 so F acts on what a camera sees (``graspsim label MODEL --observation view.npz``).
@@ -74,6 +78,7 @@ from scipy.spatial.transform import Rotation
 
 from graspsim.assets.grippers import DEFAULT_GRIPPER, GripperSpec
 from graspsim.errors import InputError
+from graspsim.learn.contact import CONTACT_COLUMNS, contact_columns
 from graspsim.learn.observed import OBSERVED_COLUMNS
 from graspsim.learn.shape import ObjectShape
 
@@ -159,6 +164,16 @@ SCHEMAS = {
     ),
     # From one depth view alone (graspsim.learn.observed): rows are (grasp, view, action).
     "observed": FeatureSchema("observed", 1, OBSERVED_COLUMNS, ("action",), "onehot"),
+    # The geometric columns and what the mesh shows where the pads meet it
+    # (graspsim.learn.contact): the contacts' normals, thickness and curvature, the tips, the
+    # palm against the mouth.
+    "contact": FeatureSchema(
+        "contact",
+        1,
+        (*POSE_COLUMNS, *GEOMETRIC_COLUMNS, *HAND_COLUMNS, *CONTACT_COLUMNS),
+        ("action",),
+        "onehot",
+    ),  # fmt: skip
 }
 
 
@@ -263,9 +278,12 @@ def grasp_columns(
     shape: ObjectShape,
     poses: np.ndarray,
     gripper: GripperSpec | HandFigures = DEFAULT_GRIPPER,
+    *,
+    contact: bool = False,
 ) -> pd.DataFrame:
     """Pose and geometric columns of grasps ``poses`` (n, 7) of one object held by
-    ``gripper`` (a spec, or its :class:`HandFigures`); one row per grasp."""
+    ``gripper`` (a spec, or its :class:`HandFigures`); one row per grasp. ``contact``: the
+    contact columns too (:mod:`graspsim.learn.contact`; a few ms a grasp)."""
     hand = gripper if isinstance(gripper, HandFigures) else HandFigures.of_spec(gripper)
     poses = np.asarray(poses, dtype=float).reshape(-1, 7)
     n = len(poses)
@@ -339,6 +357,8 @@ def grasp_columns(
         weight_per_grip=np.full(n, shape.mass_kg * GRAVITY / grip),
         torque_per_grip_m=torque / grip,
     )
+    if contact:
+        columns.update(contact_columns(shape, poses, hand))
     return pd.DataFrame(columns)
 
 

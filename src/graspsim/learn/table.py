@@ -57,10 +57,16 @@ class LabelledTable:
 
     @classmethod
     def from_dataset(
-        cls, ds, actions: Sequence[str] | None = None, target: str = "nominal"
+        cls,
+        ds,
+        actions: Sequence[str] | None = None,
+        target: str = "nominal",
+        *,
+        contact: bool = False,
     ) -> LabelledTable:
         """Rows of a dataset opened with :func:`graspsim.dataset.open` (or anything shaped so),
-        ``valid`` being the ``target``'s label (``nominal`` or ``robust``)."""
+        ``valid`` being the ``target``'s label (``nominal`` or ``robust``); ``contact``: with
+        the contact columns (the ``contact`` features)."""
         if target not in TARGETS:
             raise InputError(f"unknown target {target!r} (choose from {', '.join(TARGETS)})")
         wanted = _wanted_actions(ds, actions)
@@ -83,7 +89,7 @@ class LabelledTable:
                 if where.size == 0:
                     continue
                 shape = shape or ObjectShape.from_dataset_object(obj)
-                grasps = grasp_columns(shape, poses[where], hand)
+                grasps = grasp_columns(shape, poses[where], hand, contact=contact)
                 grasps.insert(0, "grasp", where)
                 grasps.insert(1, "object", obj.name)
                 grasps.insert(2, "family", obj.family)
