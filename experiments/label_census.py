@@ -42,7 +42,7 @@ from graspsim.config import DEFAULT
 from graspsim.sampling import sample_grasps
 from graspsim.sampling.staging import auto_staged
 from graspsim.scene.hand_world import TrialWorld
-from graspsim.scene.staging import staging_record
+from graspsim.scene.staging import staging_label, staging_record
 from graspsim.sim.actions import LABELS as ACTIONS
 from graspsim.sim.label import label_in_world
 from graspsim.sim.perturb import robust_labels
@@ -200,15 +200,7 @@ def render_robust(rows: list[dict], args: argparse.Namespace, wall_s: float) -> 
             cells.append(f"{nominal:.2f} / {robust:.2f}")
             for rate in row["rates"].get(action, []):
                 spread[action][_bin(rate)] += 1
-        staged = row.get("staging") or {}
-        where = (
-            f" (edge, {1000 * staged['overhang_m']:.0f} mm over)"
-            if staged.get("spot") == "edge"
-            else ""
-        )
-        lines.append(
-            f"| {row['name']}{where} | {row['family']} | {row['grasps']} | " + " | ".join(cells)
-        )
+        lines.append(_table_row(row, cells))
     labels = list(RATE_BINS)
     lines += [
         "",
@@ -278,15 +270,7 @@ def render(rows: list[dict], args: argparse.Namespace, wall_s: float) -> str:
             valid = counts.get("ok", 0)
             by_family[row["family"]][action] += valid
             cells.append(f"{valid / row['grasps']:.2f}" if row["grasps"] else "–")
-        staged = row.get("staging") or {}
-        where = (
-            f" (edge, {1000 * staged['overhang_m']:.0f} mm over)"
-            if staged.get("spot") == "edge"
-            else ""
-        )
-        lines.append(
-            f"| {row['name']}{where} | {row['family']} | {row['grasps']} | " + " | ".join(cells)
-        )
+        lines.append(_table_row(row, cells))
     lines += ["", "Why the others are invalid (reason: count):", ""]
     for row in rows:
         summary = _reasons(row) if row["grasps"] else "no grasp sampled (below)"
@@ -409,6 +393,12 @@ def _reasons(row: dict) -> str:
             ordered = sorted(counts.items(), key=lambda x: -x[1])
             parts.append(f"{action}: " + ", ".join(f"{r} {n}" for r, n in ordered))
     return "; ".join(parts) or "all valid"
+
+
+def _table_row(row: dict, cells: list[str]) -> str:
+    """A census table's row: the object (and where it stood), family, grasps, the cells."""
+    name = row["name"] + staging_label(row.get("staging"))
+    return f"| {name} | {row['family']} | {row['grasps']} | " + " | ".join(cells)
 
 
 def _cost(rows: list[dict], wall_s: float) -> str:

@@ -73,6 +73,8 @@ def cmd_inspect(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.table import Table
 
+    from graspsim.scene.staging import staging_label
+
     console = Console(width=None if sys.stdout.isatty() else 120)
     console.print(
         f"{summary['path']}: {summary['n_grasps']} grasps of {summary['n_objects']} objects, "
@@ -107,9 +109,7 @@ def cmd_inspect(args: argparse.Namespace) -> int:
         table.add_column(column, justify="left" if left else "right", no_wrap=True)
     for name, row in summary["objects"].items():
         cells = [_share(row["n_valid"][a], row["n_grasps"]) for a in actions]
-        staged = row.get("staging") or {}
-        if staged.get("spot") == "edge":  # say where its labels were made
-            name += f" (edge, {1000 * staged['overhang_m']:.0f} mm over)"
+        name += staging_label(row.get("staging"))  # where its labels were made
         table.add_row(name, row["family"], str(row["n_grasps"]), *cells)
     table.add_row("all", "", str(summary["n_grasps"]),
                   *[_share(summary["actions"][a]["n_valid"], summary["n_grasps"])

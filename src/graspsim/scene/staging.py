@@ -75,6 +75,14 @@ def staging_from_record(stored: Mapping[str, Any] | None, base: StagingConfig) -
     return replace(base, spot="centre")
 
 
+def staging_label(stored: Mapping[str, Any] | None) -> str:
+    """How a table names an object's staging: ``" (edge, 60 mm over)"``, or ``""`` at the
+    centre (:func:`staging_record`'s dict, or None)."""
+    if stored is None or stored.get("spot") != "edge":
+        return ""
+    return f" (edge, {1000 * float(stored['overhang_m']):.0f} mm over)"
+
+
 def staged_config(config: Config, stored: Mapping[str, Any] | None) -> Config:
     """``config`` with the staging a dataset recorded for one object."""
     return replace(config, staging=staging_from_record(stored, config.staging))
@@ -85,6 +93,7 @@ __all__ = [
     "NEAR_EDGE_X",
     "spawn_position_world",
     "staged_config",
+    "staging_label",
     "staging_from_record",
     "staging_record",
 ]
