@@ -182,9 +182,8 @@ def run(
             # In this process, after the labels: the worlds are those the labels came from
             # (materialized records, the job's config), rebuilt once per object.
             records = {name: stored.materialize() for name, stored in objects.items()}
-            first: dict[
-                str, str
-            ] = {}  # each object's first unit: it recorded where the object stood
+            # Each object's first unit recorded where the object stood.
+            first: dict[str, str] = {}
             for unit in units:
                 first.setdefault(unit.object_name, unit.key)
             configs = {
