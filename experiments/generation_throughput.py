@@ -114,7 +114,12 @@ def main(argv: list[str] | None = None) -> None:
                 out = Path(folder) / f"{backend}-{workers}-{round_}.h5"
                 if backend == "ray":
                     began = time.perf_counter()
-                    ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+                    ray.init(
+                        address="local",
+                        num_cpus=workers,
+                        include_dashboard=False,
+                        log_to_driver=False,
+                    )
                     ray_start.append(time.perf_counter() - began)
                 try:
                     began, cpu = time.perf_counter(), _cpu_seconds()

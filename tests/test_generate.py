@@ -76,7 +76,7 @@ def test_two_workers_write_the_same_file(reference, tmp_path):
 
 def test_ray_backend_writes_the_same_file(reference, tmp_path):
     ray = pytest.importorskip("ray")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
         out = tmp_path / "ray.h5"
         assert main(["generate", *JOB, "--backend", "ray", "--out", str(out)]) == 0

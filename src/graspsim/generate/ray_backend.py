@@ -4,7 +4,9 @@
 gets the unit, the job context and the stored object (record, mesh, hulls) through Ray's object
 store, so cluster nodes need graspsim installed but not the user's objects; a worker process
 materializes each object once and keeps its compiled world for the object's next units. Results
-return to the driver, which commits them; at most ``2 x CPUs`` tasks are in flight.
+return to the driver, which commits them; at most ``2 x CPUs`` tasks are in flight. A task is
+named by its unit's key, and a task whose worker dies is retried by Ray (up to 3 times): a unit's
+labels depend on its unit alone, so the retry writes what the first attempt would have.
 """
 
 from __future__ import annotations
@@ -59,7 +61,9 @@ def run_ray(
         if address:
             ray.init(address=address, **quiet)
         else:
-            ray.init(num_cpus=workers, include_dashboard=False, **quiet)
+            # "local": a new Ray of our own, even where a cluster runs on this machine (Ray
+            # would join that one and refuse num_cpus).
+            ray.init(address="local", num_cpus=workers, include_dashboard=False, **quiet)
     try:
         task = ray.remote(num_cpus=1)(_ray_unit)
         context_ref = ray.put(context)
@@ -71,7 +75,10 @@ def run_ray(
         def submit() -> None:
             unit = next(queue, None)
             if unit is not None:
-                ref = task.remote(unit, context_ref, object_refs[unit.object_name])
+                # Named by its unit: `ps` on a node shows `ray::<object>-<chunk>` per busy worker.
+                ref = task.options(name=unit.key).remote(
+                    unit, context_ref, object_refs[unit.object_name]
+                )
                 pending[ref] = unit
 
         for _ in range(window):
