@@ -86,6 +86,15 @@ def test_ray_backend_writes_the_same_file(reference, tmp_path):
     _same(reference, out)
 
 
+def test_ray_backend_starts_its_own_ray_and_stops_it(reference, tmp_path):
+    # Its own even where a Ray cluster runs on this machine, which a plain ray.init() would join.
+    ray = pytest.importorskip("ray")
+    out = tmp_path / "own_ray.h5"
+    assert main(["generate", *JOB, "--backend", "ray", "--workers", "2", "--out", str(out)]) == 0
+    assert not ray.is_initialized()
+    _same(reference, out)
+
+
 def test_sigkill_at_a_random_moment_then_resume_equals_one_run(reference, tmp_path, capfd):
     out = tmp_path / "killed.h5"
     parts = tmp_path / "killed.h5.parts"
