@@ -19,7 +19,7 @@ from pathlib import Path
 from graspsim.assets.objects import ObjectRecord
 from graspsim.dataset.shards import UnitResult
 from graspsim.generate.job import Unit
-from graspsim.generate.worker import JobContext, WorldCache, label_unit
+from graspsim.generate.worker import JobContext, RecordCache, WorldCache, label_unit
 
 
 class _PoolWorker:
@@ -28,15 +28,15 @@ class _PoolWorker:
     def __init__(self, context: JobContext, folders: Mapping[str, tuple[str, str]]) -> None:
         self.context = context
         self.folders = dict(folders)  # name -> (folder, source): records load lazily
-        self.records: dict[str, ObjectRecord] = {}
+        self.records = RecordCache()
         self.worlds = WorldCache()
 
     def run(self, unit: Unit) -> UnitResult:
-        name = unit.object_name
-        if name not in self.records:
-            folder, source = self.folders[name]
-            self.records[name] = ObjectRecord.from_folder(Path(folder), source)
-        return label_unit(unit, self.records[name], self.context, self.worlds)
+        folder, source = self.folders[unit.object_name]
+        record = self.records.get(
+            unit.object_name, lambda: ObjectRecord.from_folder(Path(folder), source)
+        )
+        return label_unit(unit, record, self.context, self.worlds)
 
 
 # The one per-process state of a pool worker, set by the pool's initializer (a process pool

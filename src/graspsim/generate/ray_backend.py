@@ -14,16 +14,15 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable, Mapping, Sequence
 
-from graspsim.assets.objects import ObjectRecord
 from graspsim.dataset.objects import StoredObject
 from graspsim.dataset.shards import UnitResult
 from graspsim.errors import InputError
 from graspsim.generate.job import Unit
-from graspsim.generate.worker import JobContext, WorldCache, label_unit
+from graspsim.generate.worker import JobContext, RecordCache, WorldCache, label_unit
 
 HINT = "the ray backend needs Ray: pip install 'graspsim[ray]'"
-# What a Ray worker process keeps between tasks: objects by content, and compiled worlds.
-_RECORDS: dict[str, ObjectRecord] = {}
+# What a Ray worker process keeps between tasks: the latest objects, by content, and worlds.
+_RECORDS = RecordCache()
 _WORLDS = WorldCache()
 
 
@@ -37,10 +36,8 @@ def require_ray():
 
 
 def _ray_unit(unit: Unit, context: JobContext, stored: StoredObject) -> UnitResult:
-    key = stored.content_sha256
-    if key not in _RECORDS:
-        _RECORDS[key] = stored.materialize()
-    return label_unit(unit, _RECORDS[key], context, _WORLDS)
+    record = _RECORDS.get(stored.content_sha256, stored.materialize)
+    return label_unit(unit, record, context, _WORLDS)
 
 
 def run_ray(

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import json
 from collections import OrderedDict
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -33,6 +33,26 @@ class JobContext:
     @property
     def config_key(self) -> str:
         return json.dumps(self.config, sort_keys=True)
+
+
+class RecordCache:
+    """The objects a process labelled last, by key (name or content). Units come object by
+    object, so a few suffice, and a job of thousands of objects does not keep them all."""
+
+    def __init__(self, size: int = 8) -> None:
+        self.size = size
+        self._records: OrderedDict[str, ObjectRecord] = OrderedDict()
+
+    def get(self, key: str, load: Callable[[], ObjectRecord]) -> ObjectRecord:
+        if key not in self._records:
+            self._records[key] = load()
+            while len(self._records) > self.size:
+                self._records.popitem(last=False)
+        self._records.move_to_end(key)
+        return self._records[key]
+
+    def __len__(self) -> int:
+        return len(self._records)
 
 
 class WorldCache:
