@@ -135,9 +135,11 @@ def compare(cluster: Path, local: Path, names: list[str]) -> dict:
     differing: list[str] = []
     for name in names:
         a, b = big[name], small[name]
-        same_rows = len(a["pose"]) == len(b["pose"]) and np.array_equal(a["pose"], b["pose"])
         rows += len(b["pose"])
-        if not same_rows or not np.array_equal(a["width_m"], b["width_m"]):
+        same = len(a["pose"]) == len(b["pose"]) and all(
+            np.array_equal(a[k], b[k], equal_nan=True) for k in ("pose", "width_m")
+        )  # a uniform grasp's width is NaN: it was never measured
+        if not same:
             differing.append(f"{name}: grasps differ")
             continue
         for key in b:

@@ -20,7 +20,7 @@ grasps), that model is scored against the robust labels too, and apart on the bo
     python experiments/learning_curve.py --data cluster.h5 --sizes 22,72,172,all \\
         --features geometric,contact --seeds 0 --report curve.json
 
-The section "Learning curve" of docs/study.md is rewritten from the report (``--doc``).
+The section "Learning curve" of docs/study.md reads its report.
 """
 
 from __future__ import annotations
@@ -34,7 +34,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-from docs_sections import write_section
 
 import graspsim  # noqa: F401  (first: chooses the GL backend)
 from graspsim import dataset
@@ -42,8 +41,6 @@ from graspsim.learn.persist import save_model
 from graspsim.learn.table import LabelledTable
 from graspsim.learn.train import train
 
-ROOT = Path(__file__).resolve().parents[1]
-HEADING = "## Learning curve"
 HOLD_OUT = ("can_slim", "cup_small", "mug_tall", "glass_highball", "bottle_wine", "pot_small")
 HELD_FAMILIES = ("mug", "bowl")
 SPLITS = ("object", "family", "random")
@@ -81,8 +78,10 @@ def split_table(table: LabelledTable, library: list[str], split: str):
         return subset(table, set(library) | set(real)), [*HOLD_OUT, *real]
     if split == "family":
         families = dict(zip(table.rows["object"], table.rows["family"], strict=False))
-        kept = {n for n in [*library, *real]
-                if families[n] not in HELD_FAMILIES or not n.startswith("gen")}  # fmt: skip
+        # The held-out families' built-in and real objects; never a generated one (the test
+        # part stays the same) nor a real mesh of another family (real meshes are never learnt).
+        kept = {n for n in library if families[n] not in HELD_FAMILIES or not n.startswith("gen")}
+        kept |= {n for n in real if families[n] in HELD_FAMILIES}
         return subset(table, kept), list(HELD_FAMILIES)
     return subset(table, set(library)), None
 
@@ -136,11 +135,11 @@ def main() -> None:
     parser.add_argument("--sizes", default="22,72,172,all")
     parser.add_argument("--features", default="geometric,contact")
     parser.add_argument("--seeds", default="0")
+    parser.add_argument("--splits", default=",".join(SPLITS))
     parser.add_argument("--order-seed", type=int, default=0)
     parser.add_argument("--report", type=Path, required=True)
     parser.add_argument("--no-verify", action="store_true")
     parser.add_argument("--robust", type=Path, help="the test objects under --perturb K")
-    parser.add_argument("--doc", action="store_true", help="rewrite docs/study.md's section")
     args = parser.parse_args()
 
     features = args.features.split(",")
@@ -155,7 +154,7 @@ def main() -> None:
     for size in sizes:
         library = order[:size]
         for feature in features:
-            for split in SPLITS:
+            for split in args.splits.split(","):
                 for seed in map(int, args.seeds.split(",")):
                     table, test = split_table(tables[feature], library, split)
                     t0 = time.perf_counter()
@@ -181,28 +180,6 @@ def main() -> None:
     if largest is not None and args.robust is not None:
         report["label_noise"] = label_noise(largest, args.robust, features[0])
     args.report.write_text(json.dumps(report, indent=1))
-    if args.doc:
-        write_section(ROOT / "docs" / "study.md", HEADING, section(report))
-
-
-def section(report: dict) -> str:
-    """The doc's table: one row per (features, split), one column per library size."""
-    rows = report["rows"]
-    sizes = sorted({r["library"] for r in rows})
-    lines = [HEADING, "", "| features | split | " + " | ".join(f"{s} objects" for s in sizes)
-             + " |", "|---|---|" + "---:|" * len(sizes)]  # fmt: skip
-    for feature in dict.fromkeys(r["features"] for r in rows):
-        for split in SPLITS:
-            cells = []
-            for size in sizes:
-                picked = [r for r in rows if (r["features"], r["split"], r["library"])
-                          == (feature, split, size)]  # fmt: skip
-                metric = "accuracy" if split == "random" else "balanced_accuracy"
-                values = [100 * r[metric] for r in picked]
-                trained = picked[0]["training_objects"] if picked else 0
-                cells.append(f"{np.mean(values):.1f} ({trained})" if values else "")
-            lines.append(f"| {feature} | {split} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":
