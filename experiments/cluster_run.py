@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 import graspsim  # noqa: F401  (first: chooses the GL backend)
+from graspsim.bench import cpu_model
 from graspsim.generate import job_from_settings
 
 GRASPSIM = [sys.executable, "-m", "graspsim"]
@@ -178,7 +179,7 @@ def main() -> None:
     names = list(job.objects)
     command = [*GRASPSIM, "generate", *job_flags(args, args.objects), "--backend", "ray",
                "--ray-address", "auto", "-o", str(args.out)]  # fmt: skip
-    report: dict = {"command": " ".join(command[2:]), "units": units, "cpu": _cpu()}
+    report: dict = {"command": " ".join(command[2:]), "units": units, "cpu": cpu_model()}
     print(f"{units} units of {len(names)} objects", file=sys.stderr, flush=True)
 
     watch = MemoryWatch()
@@ -239,13 +240,6 @@ def main() -> None:
                              **compare(args.out, local, [str(n) for n in sample])}  # fmt: skip
     args.report.write_text(json.dumps(report, indent=1))
     print(json.dumps(report, indent=1))
-
-
-def _cpu() -> str:
-    for line in Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return "unknown CPU"
 
 
 if __name__ == "__main__":

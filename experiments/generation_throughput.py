@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import resource
 import statistics
 import sys
@@ -26,20 +25,11 @@ from pathlib import Path
 
 import graspsim  # noqa: F401  (first: chooses the GL backend)
 import graspsim.dataset as gd
+from graspsim.bench import cpu_model
 from graspsim.generate import RunOptions, job_from_settings, run
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
 HEADING = "## Dataset generation"
-
-
-def _cpu() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def _cpu_seconds() -> float:
@@ -164,7 +154,7 @@ def main(argv: list[str] | None = None) -> None:
             HEADING,
             "",
             f"`{command.strip()}` ({time.strftime('%Y-%m-%d')}, {os.cpu_count()} cores, "
-            f"{_cpu()}, load average {load:.1f} at the end). On a shared machine the cores a "
+            f"{cpu_model()}, load average {load:.1f} at the end). On a shared machine the cores a "
             "run gets (its CPU seconds per wall second, below) bound its speed-up: the ratios "
             "mean what they say only where the local runs got about as many cores as workers."
             + _autogroup_note(),

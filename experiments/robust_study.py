@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
-import platform
 import subprocess
 import sys
 import time
@@ -39,6 +38,7 @@ import numpy as np
 from docs_sections import write_section
 
 import graspsim  # noqa: F401  (first: chooses the GL backend)
+from graspsim.bench import cpu_model
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "study.md"
@@ -167,15 +167,7 @@ def cpu() -> str:
     """The CPU's model name and core count (as the benches print it)."""
     import os
 
-    try:
-        names = [
-            line.split(":", 1)[1].strip()
-            for line in Path("/proc/cpuinfo").read_text().splitlines()
-            if line.startswith("model name")
-        ]
-    except OSError:
-        names = []
-    return f"{names[0] if names else platform.machine()}, {os.cpu_count()} cores"
+    return f"{cpu_model()}, {os.cpu_count()} cores"
 
 
 def document(ds, results: dict, args, seconds: float | None, dropped: list[str]) -> str:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from graspsim.assets.objects import get_object
-from graspsim.generate.worker import RecordCache
+from graspsim.generate.worker import RecentCache
 
 
 def test_record_cache_loads_once_and_keeps_only_the_latest():
@@ -16,7 +16,7 @@ def test_record_cache_loads_once_and_keeps_only_the_latest():
 
         return load
 
-    cache = RecordCache(size=2)
+    cache = RecentCache(size=2)
     assert cache.get("coke_can", loader("coke_can")).name == "coke_can"
     cache.get("coke_can", loader("coke_can"))
     cache.get("mug_classic", loader("mug_classic"))

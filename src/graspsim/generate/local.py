@@ -19,7 +19,7 @@ from pathlib import Path
 from graspsim.assets.objects import ObjectRecord
 from graspsim.dataset.shards import UnitResult
 from graspsim.generate.job import Unit
-from graspsim.generate.worker import JobContext, RecordCache, WorldCache, label_unit
+from graspsim.generate.worker import JobContext, WorldCache, label_unit, record_cache
 
 
 class _PoolWorker:
@@ -28,7 +28,7 @@ class _PoolWorker:
     def __init__(self, context: JobContext, folders: Mapping[str, tuple[str, str]]) -> None:
         self.context = context
         self.folders = dict(folders)  # name -> (folder, source): records load lazily
-        self.records = RecordCache()
+        self.records = record_cache()
         self.worlds = WorldCache()
 
     def run(self, unit: Unit) -> UnitResult:

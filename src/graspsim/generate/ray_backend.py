@@ -18,11 +18,11 @@ from graspsim.dataset.objects import StoredObject
 from graspsim.dataset.shards import UnitResult
 from graspsim.errors import InputError
 from graspsim.generate.job import Unit
-from graspsim.generate.worker import JobContext, RecordCache, WorldCache, label_unit
+from graspsim.generate.worker import JobContext, WorldCache, label_unit, record_cache
 
 HINT = "the ray backend needs Ray: pip install 'graspsim[ray]'"
 # What a Ray worker process keeps between tasks: the latest objects, by content, and worlds.
-_RECORDS = RecordCache()
+_RECORDS = record_cache()
 _WORLDS = WorldCache()
 
 

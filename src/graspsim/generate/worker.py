@@ -8,7 +8,7 @@ import json
 from collections import OrderedDict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, Generic, TypeVar
 
 import numpy as np
 
@@ -19,6 +19,9 @@ from graspsim.generate.job import Unit, unit_seed
 from graspsim.scene.hand_world import TrialWorld
 from graspsim.scene.staging import staging_record
 from graspsim.sim.results import LabelResult
+
+K = TypeVar("K")
+V = TypeVar("V")
 
 
 @dataclass(frozen=True)
@@ -35,24 +38,30 @@ class JobContext:
         return json.dumps(self.config, sort_keys=True)
 
 
-class RecordCache:
-    """The objects a process labelled last, by key (name or content). Units come object by
-    object, so a few suffice, and a job of thousands of objects does not keep them all."""
+class RecentCache(Generic[K, V]):
+    """The values of the ``size`` most recently used keys: a key not kept is made, and the least
+    recently used leaves. Units come object by object, so a few suffice, and a job of thousands
+    of objects does not keep them all."""
 
-    def __init__(self, size: int = 8) -> None:
+    def __init__(self, size: int) -> None:
         self.size = size
-        self._records: OrderedDict[str, ObjectRecord] = OrderedDict()
+        self._values: OrderedDict[K, V] = OrderedDict()
 
-    def get(self, key: str, load: Callable[[], ObjectRecord]) -> ObjectRecord:
-        if key not in self._records:
-            self._records[key] = load()
-            while len(self._records) > self.size:
-                self._records.popitem(last=False)
-        self._records.move_to_end(key)
-        return self._records[key]
+    def get(self, key: K, make: Callable[[], V]) -> V:
+        if key not in self._values:
+            self._values[key] = make()
+            while len(self._values) > self.size:
+                self._values.popitem(last=False)
+        self._values.move_to_end(key)
+        return self._values[key]
 
     def __len__(self) -> int:
-        return len(self._records)
+        return len(self._values)
+
+
+def record_cache() -> RecentCache[str, ObjectRecord]:
+    """A process's latest objects, by key (name or content)."""
+    return RecentCache(size=8)
 
 
 class WorldCache:
@@ -65,19 +74,17 @@ class WorldCache:
     """
 
     def __init__(self, size: int = 4) -> None:
-        self.size = size  # units come object by object: a few worlds suffice
-        self._worlds: OrderedDict[tuple[str, str, str], TrialWorld] = OrderedDict()
+        self._worlds: RecentCache[tuple[str, str, str], TrialWorld] = RecentCache(size)
         self._stagings: dict[tuple[str, str], StagingConfig] = {}
 
     def world_for(
         self, record: ObjectRecord, context: JobContext, gripper: str = "tiago"
     ) -> TrialWorld:
-        from graspsim.assets.grippers import get_gripper
-
         key = (record.content_sha256, context.config_key, gripper)
-        if key in self._worlds:
-            self._worlds.move_to_end(key)
-            return self._worlds[key]
+        return self._worlds.get(key, lambda: self._build(record, context, gripper))
+
+    def _build(self, record: ObjectRecord, context: JobContext, gripper: str) -> TrialWorld:
+        from graspsim.assets.grippers import get_gripper
         from graspsim.sampling.staging import resolve_staging
 
         config = Config.from_dict(context.config)
@@ -86,11 +93,7 @@ class WorldCache:
             hands = [get_gripper(name) for name in context.grippers]
             self._stagings[staged] = resolve_staging(record, config, hands).staging
         config = replace(config, staging=self._stagings[staged])
-        world = TrialWorld.build(record, config, gripper=get_gripper(gripper))
-        self._worlds[key] = world
-        while len(self._worlds) > self.size:
-            self._worlds.popitem(last=False)
-        return world
+        return TrialWorld.build(record, config, gripper=get_gripper(gripper))
 
 
 def unit_grasps(
