@@ -17,7 +17,7 @@ object split's test objects labelled again with ``generate --perturb K``, same s
 grasps), that model is scored against the robust labels too, and apart on the borderline grasps
 (perturbed worlds that disagree): how much of its error is label noise near a threshold.
 
-    python experiments/learning_curve.py --data cluster.h5 --sizes 22,72,172,all \\
+    python experiments/learning_curve.py --data cluster.h5 [more.h5 ...] --sizes 22,72,172,all \\
         --features geometric,contact --seeds 0 --report curve.json
 
 The section "Learning curve" of docs/study.md reads its report.
@@ -38,6 +38,7 @@ import numpy as np
 import graspsim  # noqa: F401  (first: chooses the GL backend)
 from graspsim import dataset
 from graspsim.learn.persist import save_model
+from graspsim.learn.splits import make_split
 from graspsim.learn.table import LabelledTable
 from graspsim.learn.train import train
 
@@ -93,6 +94,29 @@ def training_objects(result: dict, table: LabelledTable, test) -> int:
     return int(table.rows.loc[~table.rows[column].isin(test), "object"].nunique())
 
 
+def by_family(model, table: LabelledTable, split: str, seed: int, test) -> dict:
+    """The vote on each family of the test part: rows, valid share, called-valid share, accuracy
+    (and balanced accuracy where the family has both labels), so a split's shortfall has a name."""
+    rows = table.without_actions(list(table.single_class_actions())).rows
+    test_rows = rows.iloc[make_split(rows, split, seed, test_groups=test).test]
+    out = {}
+    for family, part in test_rows.groupby("family"):
+        vote = model.evaluate(part)["vote"]
+        called = vote["confusion"][0][1] + vote["confusion"][1][1]
+        out[str(family)] = {
+            "rows": len(part),
+            "valid_share": round(float(part["valid"].mean()), 3),
+            "called_valid_share": round(called / len(part), 3),
+            "accuracy": vote["accuracy"],
+            **(
+                {"balanced_accuracy": vote["balanced_accuracy"]}
+                if part["valid"].nunique() > 1
+                else {}
+            ),
+        }
+    return out
+
+
 def verify_real(model_dir: Path, real: list[str], actions: list[str]) -> list[dict]:
     out = []
     for name in real:
@@ -108,6 +132,7 @@ def verify_real(model_dir: Path, real: list[str], actions: list[str]) -> list[di
             out.append({"object": name, "action": action,
                         "confirmed": verified.get("confirmed", 0),
                         "checked": verified.get("checked", 0)})  # fmt: skip
+            print(json.dumps(out[-1]), file=sys.stderr, flush=True)
     return out
 
 
@@ -131,21 +156,35 @@ def label_noise(model, path: Path, feature: str) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--data", type=Path, required=True)
+    parser.add_argument(
+        "--data",
+        type=Path,
+        nargs="+",
+        required=True,
+        help="one or more datasets (the same actions), learnt from as one",
+    )
     parser.add_argument("--sizes", default="22,72,172,all")
     parser.add_argument("--features", default="geometric,contact")
     parser.add_argument("--seeds", default="0")
     parser.add_argument("--splits", default=",".join(SPLITS))
     parser.add_argument("--order-seed", type=int, default=0)
+    parser.add_argument(
+        "--folds", type=int, default=1, help="validation folds (train --validation-folds)"
+    )
     parser.add_argument("--report", type=Path, required=True)
     parser.add_argument("--no-verify", action="store_true")
     parser.add_argument("--robust", type=Path, help="the test objects under --perturb K")
     args = parser.parse_args()
 
     features = args.features.split(",")
-    ds = dataset.open(args.data)
+    opened = [dataset.open(path) for path in args.data]
     start = time.perf_counter()
-    tables = {f: LabelledTable.from_dataset(ds, contact=f == "contact") for f in features}
+    tables = {
+        f: LabelledTable.concat(
+            [LabelledTable.from_dataset(ds, contact=f == "contact") for ds in opened]
+        )
+        for f in features
+    }
     feature_s = time.perf_counter() - start
     first = tables[features[0]]
     order = library_order(first, args.order_seed)
@@ -158,20 +197,28 @@ def main() -> None:
                 for seed in map(int, args.seeds.split(",")):
                     table, test = split_table(tables[feature], library, split)
                     t0 = time.perf_counter()
-                    model, result = train(table, feature, split, seed, test_groups=test)
+                    model, result = train(table, feature, split, seed, test_groups=test,
+                                          folds=args.folds)  # fmt: skip
                     vote = result["vote"]
                     rows.append({"library": size, "features": feature, "split": split,
-                                 "seed": seed, "training_objects":
+                                 "seed": seed, "folds": args.folds, "training_objects":
                                  training_objects(result, table, test),
                                  "test_rows": vote["rows"], "accuracy": vote["accuracy"],
                                  "balanced_accuracy": vote["balanced_accuracy"],
                                  "selected": result["selected"],
+                                 "models": {name: m["balanced_accuracy"] for name, m in
+                                            result["models"].items()},
+                                 "per_action": {a: v["balanced_accuracy"] for a, v in
+                                                vote.get("per_action", {}).items()},
+                                 "by_family": by_family(model, table, split, seed, test),
                                  "seconds": round(time.perf_counter() - t0, 1)})  # fmt: skip
                     print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
                     if size == sizes[-1] and split == "object" and feature == features[0]:
                         largest = model
-    report = {"data": str(args.data), "objects": len(order), "actions": list(first.actions),
-              "feature_seconds": round(feature_s, 1), "rows": rows}  # fmt: skip
+    report = {"data": [str(path) for path in args.data], "objects": len(order),
+              "actions": list(first.actions), "feature_seconds": round(feature_s, 1),
+              "rows": rows}  # fmt: skip
+    args.report.write_text(json.dumps(report, indent=1))  # the curve, before the slow checks
     real = [n for n in first.objects if n.startswith("real_")]
     if largest is not None and real and not args.no_verify:
         with tempfile.TemporaryDirectory() as tmp:

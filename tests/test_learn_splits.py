@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from graspsim.errors import InputError
-from graspsim.learn.splits import GROUP_COLUMN, SPLITS, make_split
+from graspsim.learn.splits import GROUP_COLUMN, SPLITS, make_split, validation_folds
 
 
 @pytest.fixture(scope="module")
@@ -126,3 +126,26 @@ def test_one_hand_cannot_be_held_out(rows):
         make_split(rows.drop(columns="gripper"), "gripper")
     with pytest.raises(InputError, match="no test part"):
         make_split(rows, "gripper", test_groups=["robotiq_2f85"])
+
+
+@pytest.mark.parametrize("kind", ["object", "family", "random"])
+def test_validation_folds_validate_every_training_group_once(rows, kind):
+    split = make_split(rows, kind, seed=2)
+    folds = validation_folds(rows, split, 3)
+    assert len(folds) == 3
+    column = GROUP_COLUMN[kind]
+    held = np.concatenate([validation for _, validation in folds])
+    assert sorted(held.tolist()) == split.train.tolist()  # each training row validated once
+    for fit, validation in folds:
+        assert sorted(np.concatenate([fit, validation]).tolist()) == split.train.tolist()
+        fit_groups = set(rows[column].to_numpy()[fit])
+        assert not fit_groups & set(rows[column].to_numpy()[validation])
+        assert not fit_groups & set(rows[column].to_numpy()[split.test])
+
+
+def test_one_validation_fold_is_the_splits_own_draw_and_too_many_are_refused(rows):
+    split = make_split(rows, "family", seed=0)
+    ((fit, validation),) = validation_folds(rows, split, 1)
+    assert np.array_equal(fit, split.fit) and np.array_equal(validation, split.validation)
+    with pytest.raises(InputError, match="4 validation folds need 4 training families"):
+        validation_folds(rows, split, 4)  # 4 families: one is the test part

@@ -80,6 +80,19 @@ def test_choice_ignores_the_test_part(table):
     assert result_f["vote"]["accuracy"] < 0.5 < result["vote"]["accuracy"]
 
 
+def test_validation_folds_choose_on_every_training_object_and_leave_test_alone(table):
+    """K folds score the nine on all the train part's objects: other validation scores than the
+    one draw's, the same test part, and the choice still blind to it."""
+    _, one = train(table, "geometric", "object", seed=0)
+    _, folded = train(table, "geometric", "object", seed=0, folds=3)
+    assert folded["validation_folds"] == 3 and one["validation_folds"] == 1
+    assert folded["validation"] != one["validation"]
+    assert folded["vote"]["rows"] == one["vote"]["rows"]
+    assert len(folded["selected"]) == 3
+    with pytest.raises(InputError, match="validation folds need"):
+        train(table, "geometric", "object", seed=0, folds=len(table.objects))
+
+
 def test_select_orders_by_validation_balanced_accuracy():
     scores = {name: {"balanced_accuracy": 0.5, "accuracy": 0.5} for name in MODEL_NAMES}
     scores["LinearSVC"] = {"balanced_accuracy": 0.9, "accuracy": 0.1}

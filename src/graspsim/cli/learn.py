@@ -97,7 +97,10 @@ def cmd_train(args: argparse.Namespace) -> int:
         f"training nine classifiers ({args.features} features, {args.split} split, "
         f"{args.target} labels)"
     ):
-        model, result = train(table, args.features, args.split, args.seed, test_groups=held_out)
+        model, result = train(
+            table, args.features, args.split, args.seed, test_groups=held_out,
+            folds=args.validation_folds,
+        )  # fmt: skip
     _report_skipped(result["skipped_actions"], "was left out of training")
     for warning in result["warnings"]:
         sys.stderr.write(f"warning: {warning}\n")
@@ -338,6 +341,12 @@ def register(commands: argparse._SubParsersAction) -> None:
         "--target", choices=["nominal", "robust"], default="nominal",
         help="nominal: the physics label; robust: success rate over the perturbed worlds of "
         "`generate --perturb K` >= the threshold, rows weighted by how sure that label is",
+    )  # fmt: skip
+    train.add_argument(
+        "--validation-folds", type=positive_int, default=1, metavar="K",
+        help="choose the three on K folds of the training groups (objects, families, hands or "
+        "grasps), each validated once, instead of one drawn validation part (default 1, the "
+        "paper's); K > 1 chooses more steadily under the object and family splits",
     )  # fmt: skip
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--overwrite", action="store_true", help="replace an existing MODEL_DIR")

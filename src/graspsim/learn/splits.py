@@ -12,6 +12,7 @@ Four kinds, each a :class:`~sklearn.model_selection.GroupShuffleSplit` over a gr
 The test part is ``test_size`` of the groups; the validation part is ``validation_size`` of the
 remaining groups, split the same way (so choosing the three best also measures transfer to
 unseen objects under the object split). Models are chosen on validation, never on test.
+:func:`validation_folds` turns that one validation draw into K folds over every training group.
 
 Hands are few (two or three), so the gripper split asks for two and holds out whole hands for
 validation only when at least three remain to train on (fit then still spans two, and the hand
@@ -26,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from sklearn.model_selection import GroupShuffleSplit
+from sklearn.model_selection import GroupKFold, GroupShuffleSplit
 
 from graspsim.errors import InputError
 
@@ -136,3 +137,29 @@ def make_split(
         np.sort(test),
         validation_column,
     )
+
+
+def validation_folds(
+    rows: pd.DataFrame, parts: Split, k: int
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The train part in ``k`` folds of its validation groups, each fold's ``(fit, validation)``
+    row indices; every training group is validated on once (``k`` = 1: the split's own draw).
+
+    One draw holds out one or two families under the family split, and the three it chooses are
+    those that transfer to *them*; ``k`` folds judge transfer to every training group, so the
+    choice varies less with the seed. The folds' seed is the validation draw's (``seed + 1``).
+    """
+    if k < 1:
+        raise InputError(f"validation folds must be at least 1, not {k}")
+    if k == 1:
+        return [(parts.fit, parts.validation)]
+    train = parts.train
+    column = parts.validation_column or parts.group_column
+    groups = rows[column].to_numpy()[train]
+    found = len(np.unique(groups))
+    if k > found:
+        raise InputError(
+            f"{k} validation folds need {k} training {PLURAL[column]}; the train part has {found}"
+        )
+    folds = GroupKFold(n_splits=k, shuffle=True, random_state=parts.seed + 1)
+    return [(train[f], train[v]) for f, v in folds.split(np.zeros(len(train)), groups=groups)]

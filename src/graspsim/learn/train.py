@@ -8,7 +8,9 @@
 3. fits the nine pipelines on *fit* and scores them on *validation*; the three with the best
    validation balanced accuracy (ties: accuracy, then the paper's order) are chosen. The paper
    chose on accuracy; physics labels are unbalanced (a third of grasps pour, four fifths lift),
-   so accuracy would reward a classifier for saying the majority label;
+   so accuracy would reward a classifier for saying the majority label. With
+   ``validation_folds`` K > 1 the nine are scored on the pooled predictions of K folds of the
+   train part's groups instead (:func:`~graspsim.learn.splits.validation_folds`);
 4. refits the nine on *train* (fit + validation), builds the hard and the soft vote of the
    three, and scores everything on *test*, which played no part in any choice.
 
@@ -51,7 +53,7 @@ from graspsim.errors import InputError
 from graspsim.learn.evaluate import report
 from graspsim.learn.features import FeatureSchema, HandFigures, get_schema
 from graspsim.learn.models import CLASSIFIERS, MODEL_NAMES, make_pipeline
-from graspsim.learn.splits import Split, make_split
+from graspsim.learn.splits import Split, make_split, validation_folds
 from graspsim.learn.table import LabelledTable
 from graspsim.learn.vote import MajorityVote
 
@@ -193,6 +195,7 @@ def train(
     seed: int = 0,
     test_groups=None,
     weighting: str = "confidence",
+    folds: int = 1,
 ) -> tuple[TrainedModel, dict]:
     """Run the study on ``table``; return the trained model and the test report (the JSON).
 
@@ -201,7 +204,8 @@ def train(
     trained the models and which the test part holds; the card's ``grippers`` keeps the trained
     hands' figures (:mod:`graspsim.learn.persist`). F learns ``table.target``'s label; for the
     robust target ``weighting`` ``confidence`` weighs rows by :func:`robust_weights`, ``none``
-    not at all (a nominal table is never weighted).
+    not at all (a nominal table is never weighted). ``folds``: the validation folds the three
+    are chosen on (1: the split's one validation part, as the paper).
     """
     if weighting not in WEIGHTINGS:
         raise InputError(f"unknown weighting {weighting!r} (choose from {', '.join(WEIGHTINGS)})")
@@ -217,24 +221,26 @@ def train(
     rows = table.rows
     parts: Split = make_split(rows, split, seed, test_groups=test_groups)
     X, y = rows[schema.columns], table.labels
-    for part in ("fit", "validation", "test"):
-        _check_two_classes(y[getattr(parts, part)], part, split)
+    fold_parts = validation_folds(rows, parts, folds)
+    held = np.concatenate([val for _, val in fold_parts])  # every fold's validation rows
+    for fit, _ in fold_parts:
+        _check_two_classes(y[fit], "fit", split)
+    _check_two_classes(y[held], "validation", split)
+    _check_two_classes(y[parts.test], "test", split)
     weighted = table.target == "robust" and weighting == "confidence"
 
     def weights(part: np.ndarray) -> np.ndarray | None:
         # Normalised within the part's classes: the part is what the classifier is fitted on.
         return robust_weights(rows.iloc[part], table.valid_threshold) if weighted else None
 
-    fit_X, fit_y = X.iloc[parts.fit], y[parts.fit]
-    val_X, val_y, val_actions = (
-        X.iloc[parts.validation],
-        y[parts.validation],
-        rows["action"].to_numpy()[parts.validation],
-    )
+    actions = rows["action"].to_numpy()
     validation = {}
     for name in MODEL_NAMES:
-        model = _fit(name, schema, seed, fit_X, fit_y, weights(parts.fit))
-        validation[name] = report(val_y, model.predict(val_X), val_actions)
+        predicted = np.concatenate([
+            _fit(name, schema, seed, X.iloc[fit], y[fit], weights(fit)).predict(X.iloc[val])
+            for fit, val in fold_parts
+        ])  # fmt: skip
+        validation[name] = report(y[held], predicted, actions[held])
     selected = select(validation)
 
     train_X, train_y = X.iloc[parts.train], y[parts.train]
@@ -260,6 +266,7 @@ def train(
         name: {m: validation[name][m] for m in ("accuracy", "balanced_accuracy")}
         for name in MODEL_NAMES
     }
+    result["validation_folds"] = folds
     result["skipped_actions"] = skipped
     # The hands the saved models learnt from: the train part's (a held-out hand is not one).
     train_rows = rows.iloc[parts.train]
