@@ -54,6 +54,18 @@ def test_ranked_by_score_and_gated_by_lift():
     assert rank_grasps(_model(lift=0.0), record, "pour", n=20, top=5, seed=0)["grasps"] == []
 
 
+def test_no_grasp_pours_from_an_object_without_a_mouth_whatever_f_says():
+    """The Rule calls every high grasp's pour valid; physics labels each pour of a mouthless
+    object ``no_opening`` before any rollout, and the ranking does the same."""
+    plate = get_object("plate_side")
+    assert plate.opening is None
+    pour = rank_grasps(_model(lift=1.0), plate, "pour", n=12, top=5, seed=0)
+    assert pour["decided"] == "no_opening" and pour["grasps"] == [] and pour["feasible"] == 0
+    assert pour["sampled"] > 0
+    lift = rank_grasps(_model(lift=1.0), plate, "lift", n=12, top=5, seed=0)
+    assert "decided" not in lift and len(lift["grasps"]) == 5  # F decides the lift
+
+
 def test_refusals():
     record = get_object("glass_tumbler")
     model = _model(1.0)

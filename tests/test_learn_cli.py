@@ -73,6 +73,16 @@ def test_an_existing_model_dir_needs_overwrite(models, data, capfd):
     assert (folder / "paper" / "card.json").read_text() == before
 
 
+def test_validation_folds_are_checked_before_training(data, capfd, tmp_path):
+    out = tmp_path / "m"
+    argv = ["train", str(data), "--out", str(out), "--split", "object"]
+    with pytest.raises(SystemExit) as exit_:  # argparse refuses it, one line, exit 2
+        main([*argv, "--validation-folds", "0"])
+    assert exit_.value.code == 2 and "must be at least 1" in capfd.readouterr().err
+    _refused(capfd, [*argv, "--validation-folds", "99"], "99 validation folds need 99 training")
+    assert not out.exists()
+
+
 def test_evaluate_json_and_plots(models, data, capsys, tmp_path):
     folder, _ = models
     result = _run(
@@ -100,6 +110,15 @@ def test_label_an_unseen_object_and_verify_with_physics(models, capsys):
     assert verified["checked"] == len(result["grasps"]) > 0  # physics ran on each of them
     assert 0 <= verified["confirmed"] <= verified["checked"]
     assert verified["confirmed"] == sum(g["physics"]["valid"] for g in result["grasps"])
+
+
+def test_label_offers_no_pour_of_an_object_without_a_mouth(models, capsys):
+    folder, _ = models
+    argv = ["label", str(folder / "geometric"), "--object", "plate_side", "--action", "pour",
+            "-n", "10", "--verify"]  # fmt: skip
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "physics labels every grasp no_opening, none is offered" in out, out
 
 
 def test_label_refusals(models, capfd):

@@ -250,6 +250,9 @@ def _print_ranking(header: str, result: dict, pose_key: str, pose_label: str) ->
     """The picks of ``label``, each with its physics verdict when verified, and the counts."""
     from graspsim.cli.simulate import robust_text
 
+    if result.get("decided"):
+        print(f"{header}: physics labels every grasp {result['decided']}, none is offered")
+        return
     print(f"{header} (the vote: at least 2 of 3); the best {len(result['grasps'])}:")
     for grasp in result["grasps"]:
         pose = " ".join(f"{v:.4f}" for v in grasp[pose_key])

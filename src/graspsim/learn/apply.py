@@ -14,6 +14,12 @@ so when the model also learnt ``lift`` a grasp must pass both votes, and its sco
 of its two scores: a grasp F thinks would pour well, were it held, but would not hold, is not
 offered. (A lift that held but slipped a little is invalid for ``lift`` yet may still pour: the
 rare valid grasp this gate drops is the price of the picks physics confirms.)
+
+Physics decides one label without a rollout, and so does the ranking: an object without a
+mouth pours from no grasp (``no_opening``, :func:`graspsim.sim.label.decided_by_object`), so
+``pour`` offers none there (the report's ``decided``), whatever F would say. F learnt the rule
+only from plates, the one mouthless family of the kitchen, and called pours of a bread loaf
+valid.
 """
 
 from __future__ import annotations
@@ -108,6 +114,7 @@ def rank_grasps(
     from graspsim.sampling import sample_grasps
     from graspsim.sampling.staging import auto_staged
     from graspsim.scene.hand_world import TrialWorld
+    from graspsim.sim.label import decided_by_object
 
     if perturbation is not None and (not verify or perturbation.trials < 1):
         raise InputError("robust rates need --verify and at least one perturbed world")
@@ -119,13 +126,19 @@ def rank_grasps(
     grasps = sample_grasps(record, n, seed=seed, sampler="antipodal", world=world)
     if len(grasps) == 0:
         raise InputError(f"no collision-free grasp of {record.name!r} was found")
-    contact = model.schema.id == "contact"
-    rows = grasp_columns(ObjectShape.from_record(record), grasps.poses, hand, contact=contact)
-    rows["object"] = record.name
-    rows["family"] = record.family
-    feasible, ranked, score, votes = vote_rank(model, rows, action, top)
-    chosen = [{"pose": _rounded(grasps.poses[i]), **_scored(score, votes, i)} for i in ranked]
-    result = _report(record.name, action, hand.name, len(grasps), len(feasible), chosen)
+    decided = decided_by_object(record, action)
+    feasible, chosen = 0, []
+    if decided is None:  # F is asked only where physics decides grasp by grasp
+        contact = model.schema.id == "contact"
+        rows = grasp_columns(ObjectShape.from_record(record), grasps.poses, hand, contact=contact)
+        rows["object"] = record.name
+        rows["family"] = record.family
+        passed, ranked, score, votes = vote_rank(model, rows, action, top)
+        feasible = len(passed)
+        chosen = [{"pose": _rounded(grasps.poses[i]), **_scored(score, votes, i)} for i in ranked]
+    result = _report(record.name, action, hand.name, len(grasps), feasible, chosen)
+    if decided is not None:
+        result["decided"] = decided
     if verify:
         result["verified"] = _verify(world, record, action, chosen, perturbation, on_verified)
     return result

@@ -147,6 +147,14 @@ def filmed_robust_labels(
     return labels, tally
 
 
+def decided_by_object(record: ObjectRecord, action: str) -> str | None:
+    """Why every grasp of ``record`` fails ``action`` before any rollout, or None where physics
+    decides grasp by grasp: an object without a mouth pours from no grasp (``no_opening``)."""
+    if action == "pour" and record.opening is None:
+        return "no_opening"
+    return None
+
+
 def _label(
     world: TrialWorld,
     pose: np.ndarray,
@@ -159,9 +167,9 @@ def _label(
     for name in actions:
         if name == "lift":
             continue
-        if name == "pour" and world.record.opening is None:
-            # A property of the object, whatever the grasp: nothing to pour from.
-            results[name] = ActionResult(Verdict(False, "no_opening"))
+        decided = decided_by_object(world.record, name)
+        if decided is not None:
+            results[name] = ActionResult(Verdict(False, decided))
         elif not lift.held:
             results[name] = ActionResult(Verdict(False, "lift_failed"))
         else:
